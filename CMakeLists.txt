@@ -13,6 +13,7 @@ set(CATHNAV_SANITIZE "" CACHE STRING "Sanitizers: empty, address,undefined or th
 option(CATHNAV_FUZZ "Build libFuzzer targets (clang only)" OFF)
 
 include(cmake/CathNavWarnings.cmake)
+include(cmake/CathNavPch.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)
@@ -21,6 +22,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(SQLite3 REQUIRED)
 find_package(GTest REQUIRED)
+# Anatomy meshes (STL, OBJ, PLY as 3D Slicer exports them): Debian's libassimp-dev.
+find_package(assimp 5 REQUIRED NO_MODULE)
 # OpenIGTLink (Debian's libopenigtlink-dev): its config file sets variables only, so the
 # imported target is made here (include directory as SYSTEM: its headers are not -Werror clean).
 find_package(OpenIGTLink REQUIRED NO_MODULE)

@@ -5,9 +5,10 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libboost-dev libboost-math-dev libboost-system-dev
   libtomlplusplus-dev libsqlite3-dev sqlite3
-  libopenigtlink-dev
+  libopenigtlink-dev libassimp-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  qtbase5-dev libqt5charts5-dev libqt5svg5-dev qt3d5-dev
+  qtbase5-dev libqt5charts5-dev
+  libspnav-dev libx11-dev
   clang libclang-rt-14-dev
   xvfb xauth
 )

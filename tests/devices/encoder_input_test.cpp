@@ -2,6 +2,8 @@
 // the 3-D input normalization.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <cstdlib>
 
 #include "cathnav/devices/encoder.hpp"
@@ -61,9 +63,15 @@ TEST(SpaceNavigatorAxis, DeadBandReadsZeroAndFullScaleClampsToOne) {
 TEST(SpaceNavigatorInput, WithoutLibspnavOpeningIsAClearErrorNotACrash) {
   SteadyClock clock;
   if (spaceNavigatorAvailable()) {
-    // Built with libspnav: without a daemon spnav_open fails, which must also be a clear error.
-    ::setenv("SPNAV_SOCKET", "/nonexistent/cathnav-spnav.sock", 1);
-    EXPECT_THROW(openSpaceNavigator(clock), std::runtime_error);
+    // Built with libspnav: without spacenavd (libspnav 1.0 connects to /var/run/spnav.sock)
+    // spnav_open fails, which must also be a clear error.
+    if (std::filesystem::exists("/var/run/spnav.sock")) GTEST_SKIP() << "spacenavd is running on this machine";
+    try {
+      openSpaceNavigator(clock);
+      FAIL();
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("spacenavd"), std::string::npos) << e.what();
+    }
   } else {
     try {
       openSpaceNavigator(clock);

@@ -1,14 +1,21 @@
 // The cath labs the console can drive. Only composition lives here: the devices, the navigator
 // and the NavigationStack are the app layer's, wired the way `cathnav-cli navigate` wires them.
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 
 #include "cathnav/app/live_setup.hpp"
 #include "cathnav/app/nav_bench.hpp"
 #include "cathnav/app/navigation_core.hpp"
+#include "cathnav/app/session_cycle.hpp"
 #include "cathnav/app/navigation_stack.hpp"
 #include "cathnav/app/sim_devices.hpp"
+#include "cathnav/app/virtual_session.hpp"
+#include "cathnav/session/recorder.hpp"
 #include "cathnav/config/app_config.hpp"
 #include "cathnav/sim/plant.hpp"
 #include "cathnav/sim/plant_params.hpp"
@@ -19,6 +26,13 @@ namespace cathnav::ui {
 model::CalibrationVectors CathLab::calibration() const { return app::calibrationFrom(config()); }
 
 namespace {
+
+std::string readWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 std::string configDir() {
   if (const char* env = std::getenv("CATHNAV_CONFIG_DIR"); env && *env) return env;
@@ -63,26 +77,56 @@ class StackedCathLab : public CathLab {
   }
 
  protected:
-  explicit StackedCathLab(config::AppConfig cfg)
-      : cfg_(std::move(cfg)), nav_params_(app::navigatorParamsFrom(cfg_, control::ControllerKind::CathNav)) {}
-  /// Called by the derived constructor once its devices exist.
+  StackedCathLab(config::AppConfig cfg, std::string config_path, std::string record_path)
+      : cfg_(std::move(cfg)),
+        nav_params_(app::navigatorParamsFrom(cfg_, control::ControllerKind::CathNav)),
+        config_path_(std::move(config_path)),
+        record_path_(std::move(record_path)) {}
+  /// Called by the derived constructor once its devices exist. `devices` names them in the
+  /// session's meta.
   void buildStack(app::TrackerDevice& tracker, app::RobotDevice& robot, app::EncoderDevice* encoder, const Clock& clock,
-                  const model::CalibrationVectors& calibration) {
+                  const model::CalibrationVectors& calibration, const std::string& devices) {
     calibration_ = calibration;
-    nav_ = std::make_unique<app::NavigatorCore>(nav_params_, cfg_.catheter, cfg_.robot, calibration_);
-    stack_ = std::make_unique<app::NavigationStack>(tracker, robot, encoder, *nav_, clock, app::StackOptions::fromConfig(cfg_));
+    // NavigationCycle: the navigator plus its per-frame record (what a session stores).
+    nav_ = std::make_unique<app::NavigationCycle>(cfg_, control::ControllerKind::CathNav, calibration_);
+    if (!record_path_.empty()) {
+      // Recorded the way `cathnav-cli navigate --record` records (docs/session-format.md): the
+      // configuration file's text and the calibration in force, so that `cathnav-cli replay`
+      // re-runs the session with what the console ran.
+      session::SessionInfo info;
+      info.software_version = app::kCathNavVersion;
+      info.config_text = readWholeFile(config_path_);
+      info.calibration_text = app::calibrationText(calibration_);
+      info.extra["session.kind"] = "console";
+      info.extra["session.recorded_by"] = "cathnav (console)";
+      info.extra["navigator.controller"] = "cathnav";
+      info.extra["devices"] = devices;
+      recorder_ = std::make_unique<session::SessionRecorder>(record_path_, info);
+    }
+    stack_ = std::make_unique<app::NavigationStack>(tracker, robot, encoder, *nav_, clock, app::StackOptions::fromConfig(cfg_),
+                                                    recorder_.get());
   }
   /// The derived destructor calls this before its devices go away.
   void tearDown() {
     shutdown();
     stack_.reset();
     nav_.reset();
+    if (recorder_) recorder_->close();  // marks the file cleanly closed
+    recorder_.reset();
   }
+
+ public:
+  std::string recordingPath() const override { return recorder_ ? record_path_ : std::string(); }
+
+ protected:
 
   config::AppConfig cfg_;
   control::NavigatorParams nav_params_;
   model::CalibrationVectors calibration_;
-  std::unique_ptr<app::NavigatorCore> nav_;
+  std::string config_path_;
+  std::string record_path_;
+  std::unique_ptr<session::SessionRecorder> recorder_;  ///< outlives the stack that feeds it
+  std::unique_ptr<app::NavigationCycle> nav_;
   std::unique_ptr<app::NavigationStack> stack_;
   bool started_ = false;
 };
@@ -91,8 +135,9 @@ class StackedCathLab : public CathLab {
 
 class LiveCathLab final : public StackedCathLab {
  public:
-  LiveCathLab(config::AppConfig cfg, app::LiveOptions options) : StackedCathLab(std::move(cfg)), live_(cfg_, std::move(options)) {
-    buildStack(live_.tracker(), live_.robot(), live_.encoder(), live_.clock(), live_.calibration());
+  LiveCathLab(config::AppConfig cfg, app::LiveOptions options, std::string config_path, std::string record_path)
+      : StackedCathLab(std::move(cfg), std::move(config_path), std::move(record_path)), live_(cfg_, std::move(options)) {
+    buildStack(live_.tracker(), live_.robot(), live_.encoder(), live_.clock(), live_.calibration(), description());
     if (live_.lab()) {
       scene_ = chamberSceneOf(live_.lab()->plant());
       reference_ = live_.lab()->plant().params().reference_landmark;
@@ -132,8 +177,8 @@ class LiveCathLab final : public StackedCathLab {
 
 class DirectCathLab final : public StackedCathLab {
  public:
-  DirectCathLab(config::AppConfig cfg, sim::PlantParams plant_params)
-      : StackedCathLab(std::move(cfg)),
+  DirectCathLab(config::AppConfig cfg, sim::PlantParams plant_params, std::string config_path, std::string record_path)
+      : StackedCathLab(std::move(cfg), std::move(config_path), std::move(record_path)),
         plant_(std::move(plant_params)),
         robot_(cfg_.robot, clock_, robotOptions(plant_)),
         encoders_(robot_, clock_),
@@ -142,7 +187,8 @@ class DirectCathLab final : public StackedCathLab {
     // Like the pseudo-terminal lab (app/live_setup.cpp): the navigator gets the vectors the
     // calibration procedure (Alg 3.1/3.2) measures on this plant, not the file's bench values.
     buildStack(tracker_, robot_, &encoders_, clock_,
-               app::VirtualCathLab(cfg_, plant_.params(), plant_.params().seed).calibrate(cfg_.calibration));
+               app::VirtualCathLab(cfg_, plant_.params(), plant_.params().seed).calibrate(cfg_.calibration),
+               "simulated cath lab (direct, plant " + plant_.params().name + ")");
     scene_ = chamberSceneOf(plant_);
     reference_ = plant_.params().reference_landmark;
   }
@@ -193,25 +239,54 @@ class DirectCathLab final : public StackedCathLab {
 std::string defaultAppConfigPath() { return (std::filesystem::path(configDir()) / "cathnav.toml").string(); }
 std::string defaultPlantConfigPath() { return (std::filesystem::path(configDir()) / "plant" / "default.toml").string(); }
 
-std::unique_ptr<CathLab> makeSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path) {
+std::string defaultSessionPath() {
+  std::filesystem::path dir;
+  if (const char* env = std::getenv("CATHNAV_SESSION_DIR"); env && *env) {
+    dir = env;
+  } else if (const char* xdg = std::getenv("XDG_DATA_HOME"); xdg && *xdg) {
+    dir = std::filesystem::path(xdg) / "cathnav" / "sessions";
+  } else if (const char* home = std::getenv("HOME"); home && *home) {
+    dir = std::filesystem::path(home) / ".local" / "share" / "cathnav" / "sessions";
+  } else {
+    throw std::runtime_error("no directory for session files: set CATHNAV_SESSION_DIR or HOME, or pass --record FILE");
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create the session directory " + dir.string() + ": " + ec.message());
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &local);
+  // Two consoles started in the same second get -2, -3, …: a session is never overwritten.
+  std::filesystem::path p = dir / (std::string("cathnav-") + stamp + ".session");
+  for (int i = 2; std::filesystem::exists(p); ++i) p = dir / (std::string("cathnav-") + stamp + "-" + std::to_string(i) + ".session");
+  return p.string();
+}
+
+std::unique_ptr<CathLab> makeSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
+                                              const std::string& record_path) {
   app::LiveOptions o;
   o.sim = true;
   o.plant_file = plant_config_path;
-  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o));
+  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o), app_config_path, record_path);
 }
 
-std::unique_ptr<CathLab> makeDirectSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path) {
-  return std::make_unique<DirectCathLab>(config::loadAppConfig(app_config_path), sim::loadPlantParams(plant_config_path));
+std::unique_ptr<CathLab> makeDirectSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
+                                                    const std::string& record_path) {
+  return std::make_unique<DirectCathLab>(config::loadAppConfig(app_config_path), sim::loadPlantParams(plant_config_path),
+                                         app_config_path, record_path);
 }
 
 std::unique_ptr<CathLab> makeHardwareCathLab(const std::string& app_config_path, const std::string& aurora_device,
-                                             const std::string& vxm_device, const std::string& encoder_device) {
+                                             const std::string& vxm_device, const std::string& encoder_device,
+                                             const std::string& record_path) {
   app::LiveOptions o;
   o.sim = false;
   o.aurora_device = aurora_device;
   o.vxm_device = vxm_device;
   o.encoder_device = encoder_device;
-  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o));
+  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o), app_config_path, record_path);
 }
 
 }  // namespace cathnav::ui

@@ -41,6 +41,11 @@ double Console::elapsed_s() const {
   return now_s();
 }
 
+const config::AppConfig& Console::config() const {
+  if (playback_ && playback_->config()) return *playback_->config();
+  return lab_.config();
+}
+
 model::CalibrationVectors Console::calibration() const {
   if (playback_ && playback_->calibration()) return *playback_->calibration();
   return lab_.calibration();

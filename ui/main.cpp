@@ -59,23 +59,32 @@ int main(int argc, char** argv) {
   const QCommandLineOption playback_opt(QStringLiteral("playback"),
                                        QStringLiteral("open a recorded session for playback (the robot is not commanded)"),
                                        QStringLiteral("file"));
+  const QCommandLineOption record_opt(QStringLiteral("record"),
+                                      QStringLiteral("record the session into this file (default: a new file in the session directory)"),
+                                      QStringLiteral("file"));
+  const QCommandLineOption no_record_opt(QStringLiteral("no-record"), QStringLiteral("do not record this session"));
   const QCommandLineOption fresh_opt(QStringLiteral("default-layout"), QStringLiteral("ignore the remembered window layout"));
   for (const auto* o : {&config_opt, &plant_opt, &hardware_opt, &aurora_opt, &vxm_opt, &encoder_opt, &direct_opt, &connect_opt, &demo_opt, &all_opt, &perf_opt, &perf_interval_opt,
-                        &run_for_opt, &shot_opt, &calib_opt, &engineer_opt, &tour_opt, &fresh_opt, &playback_opt})
+                        &run_for_opt, &shot_opt, &calib_opt, &engineer_opt, &tour_opt, &fresh_opt, &playback_opt, &record_opt, &no_record_opt})
     cli.addOption(*o);
   cli.process(app);
 
   std::unique_ptr<CathLab> lab;
   try {
     const std::string cfg = cli.value(config_opt).toStdString();
+    // Every console session is recorded (issue 7) unless the user says otherwise.
+    const std::string record = cli.isSet(no_record_opt) ? std::string()
+                               : cli.isSet(record_opt)  ? cli.value(record_opt).toStdString()
+                                                        : defaultSessionPath();
     if (cli.isSet(hardware_opt)) {
       lab = makeHardwareCathLab(cfg, cli.value(aurora_opt).toStdString(), cli.value(vxm_opt).toStdString(),
-                                cli.value(encoder_opt).toStdString());
+                                cli.value(encoder_opt).toStdString(), record);
     } else if (cli.isSet(direct_opt)) {
-      lab = makeDirectSimulatedCathLab(cfg, cli.value(plant_opt).toStdString());
+      lab = makeDirectSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), record);
     } else {
-      lab = makeSimulatedCathLab(cfg, cli.value(plant_opt).toStdString());
+      lab = makeSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), record);
     }
+    if (!record.empty()) std::fprintf(stderr, "cathnav: recording this session to %s\n", record.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "cathnav: %s\n", e.what());
     QMessageBox::critical(nullptr, QStringLiteral("CathNav"), QStringLiteral("Cannot start: %1").arg(QString::fromUtf8(e.what())));

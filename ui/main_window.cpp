@@ -43,9 +43,16 @@ namespace {
 constexpr int kLayoutVersion = 2;  // 2: side columns run the full height, plots under the 3D view
 }
 
+QString MainWindow::liveTitle() const {
+  const QString lab = QString::fromStdString(console_.lab().description());
+  const std::string rec = console_.lab().recordingPath();
+  if (rec.empty()) return tr("CathNav — %1 — not recording").arg(lab);
+  return tr("CathNav — %1 — recording to %2").arg(lab, QString::fromStdString(rec));
+}
+
 MainWindow::MainWindow(Console& console, QWidget* parent) : QMainWindow(parent), console_(console) {
   setObjectName(QStringLiteral("cathnavMainWindow"));
-  setWindowTitle(tr("CathNav — %1").arg(QString::fromStdString(console_.lab().description())));
+  setWindowTitle(liveTitle());
   setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowNestedDocks | QMainWindow::AllowTabbedDocks);
 
   // ---- the always-visible bar: STOP, state, distance
@@ -180,7 +187,7 @@ MainWindow::MainWindow(Console& console, QWidget* parent) : QMainWindow(parent),
     plots_->clear();
     setRobotControlsDisabledForPlayback(false);
     playback_bar_->setVisible(false);
-    setWindowTitle(tr("CathNav — %1").arg(QString::fromStdString(console_.lab().description())));
+    setWindowTitle(liveTitle());
     top_state_->setToolTip(QString());
     status_message_->setText(tr("playback closed: live console"));
   });

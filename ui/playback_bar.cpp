@@ -98,10 +98,12 @@ void PlaybackBar::onOpened(const QString& path) {
   QString what = QString::fromStdString(pb->metaValue("session.kind"));
   const QString started = QString::fromStdString(pb->metaValue("start_time_utc"));
   info_->setText(tr("PLAYBACK of %1%2%3 — live cath lab disconnected: robot controls disabled, nothing is sent "
-                    "to the robot%4")
+                    "to the robot%4%5")
                      .arg(QFileInfo(path).fileName(), what.isEmpty() ? QString() : tr(" (%1)").arg(what),
                           started.isEmpty() ? QString() : tr(", recorded %1").arg(started),
-                          pb->calibration() ? QString() : tr(" · no recorded calibration: drawn with the console's")));
+                          pb->calibration() ? QString() : tr(" · no recorded calibration: drawn with the console's"),
+                          pb->config() ? QString() : tr(" · no usable recorded configuration: the console's is used")));
+  info_->setToolTip(pb->config() ? QString() : QString::fromStdString(pb->configError()));
   {
     const QSignalBlocker block(slider_);
     slider_->setRange(0, static_cast<int>(std::lround(pb->duration_s() * 1e3)));

@@ -58,10 +58,8 @@ app::LogEvent toLogEvent(const session::FaultRecord& f, std::uint64_t sequence) 
   app::LogEvent e;
   e.sequence = sequence;
   e.time_s = f.t_s;
-  for (int i = 0; i <= static_cast<int>(app::EventSource::System); ++i)
-    if (f.source == app::eventSourceName(static_cast<app::EventSource>(i))) e.source = static_cast<app::EventSource>(i);
-  for (int i = 0; i <= static_cast<int>(app::EventCode::QueueOverflow); ++i)
-    if (f.code == app::eventCodeName(static_cast<app::EventCode>(i))) e.code = static_cast<app::EventCode>(i);
+  if (const auto source = app::eventSourceFromName(f.source)) e.source = *source;
+  if (const auto code = app::eventCodeFromName(f.code)) e.code = *code;
   e.message = f.message;
   for (int i = 0; i <= static_cast<int>(app::EventSeverity::Fault); ++i) {
     const std::string prefix = std::string(app::eventSeverityName(static_cast<app::EventSeverity>(i))) + ": ";
@@ -121,6 +119,19 @@ SessionPlayback::SessionPlayback(const session::SessionReader& reader) : path_(r
       calibration_ = app::parseCalibrationText(cal, path_ + " (meta.calibration_text)");
     } catch (const std::exception&) {
       calibration_.reset();  // drawn with the console's own calibration; the header says so
+    }
+  }
+  // The catheter, robot and tracker figures the session ran with (the workspace envelope, the
+  // axis ranges, the stale-frame window), through the one validating loader.
+  const std::string cfg = metaValue("config_text");
+  if (cfg.empty()) {
+    config_error_ = "the session holds no configuration";
+  } else {
+    try {
+      config::TomlReader reader = config::TomlReader::fromString(cfg, path_ + " (meta.config_text)");
+      config_ = config::appConfigFromToml(reader);
+    } catch (const std::exception& e) {
+      config_error_ = e.what();
     }
   }
 }

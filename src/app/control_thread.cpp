@@ -50,6 +50,8 @@ ControlThreadOptions ControlThreadOptions::fromConfig(const config::AppConfig& c
   o.completion_factor = 1.0 + cfg.safety.vxm_completion_margin_fraction;
   o.completion_margin_s = cfg.safety.vxm_completion_margin_s;
   o.backstop_margin_s = cfg.safety.kill_reply_timeout_s + o.frame_period_s;
+  o.timing_fault_factor = cfg.safety.timing_fault_factor;
+  o.timing_window_s = cfg.safety.timing_window_s;
   return o;
 }
 
@@ -72,6 +74,8 @@ ControlThread::ControlThread(NavigationCore& nav, LatestValueBuffer<PoseFrame>& 
       encoder_readings_(encoder_readings),
       sink_(sink),
       frame_watchdog_(options.stale_after_s),
+      timing_(options.frame_period_s, options.timing_fault_factor,
+              std::max(options.timing_window_s, 2.0 * options.frame_period_s)),
       quality_(options.quality),
       following_(options.following_distance_units, options.following_latency_s),
       tip_check_(options.tip_disagreement_mm, options.tip_disagreement_fault_s) {
@@ -80,7 +84,20 @@ ControlThread::ControlThread(NavigationCore& nav, LatestValueBuffer<PoseFrame>& 
 
 ControlThread::~ControlThread() { stop(); }
 
-void ControlThread::arm() { frame_watchdog_.arm(clock_.now_s()); }
+void ControlThread::arm() {
+  const double now = clock_.now_s();
+  frame_watchdog_.arm(now);
+  if (sink_ && sink_->active()) {
+    // The navigator is handed a stale frame with no valid pose (toNavFrame). The replay rebuilds
+    // that judgement from the recorded frames with the same watchdog, started at the same time
+    // (session_cycle.hpp: kMetaFrameWatchdog*).
+    char b[40];
+    std::snprintf(b, sizeof b, "%.17g", options_.stale_after_s);
+    sink_->push(session::MetaRecord{kMetaFrameWatchdogPeriod, b});
+    std::snprintf(b, sizeof b, "%.17g", now);
+    sink_->push(session::MetaRecord{kMetaFrameWatchdogArmed, b});
+  }
+}
 
 void ControlThread::start() {
   if (thread_.joinable()) return;
@@ -183,6 +200,7 @@ void ControlThread::applyOperator(double now) {
         nav_.acknowledge();
         tip_check_.reset();
         following_.reset();
+        timing_.reset();
         interlock_.release(HaltReason::Fault);
       }
     }
@@ -472,8 +490,14 @@ void ControlThread::stepNavigator(double now, const PoseFrame* frame, const Robo
   if (sink_ && sink_->active()) {
     // What the navigator was handed this cycle, for the replay (session_cycle.hpp).
     sink_->stagePositions(now, "robot_state", rs.position);
+    // The highest move the navigator is told has ended, at the cycle it was told: VXMThread's own
+    // reply rows carry the VXM's time, which can precede the snapshot this cycle read.
+    if (retired != recorded_retired_id_) {
+      sink_->push(session::VxmReplyRecord{now, static_cast<std::int64_t>(retired), "robot_state", "retired"});
+      recorded_retired_id_ = retired;
+    }
     if (rs.fault != recorded_robot_fault_) {
-      sink_->push(session::FaultRecord{now, "robot", rs.fault ? "fault" : "fault_cleared", rs.fault_reason});
+      sink_->push(session::FaultRecord{now, "robot_state", rs.fault ? "fault" : "fault_cleared", rs.fault_reason});
       recorded_robot_fault_ = rs.fault;
     }
   }
@@ -483,6 +507,9 @@ void ControlThread::stepNavigator(double now, const PoseFrame* frame, const Robo
   } catch (const std::exception& e) {
     enterFault(now, EventCode::NavigatorMessage, std::string("navigator failed: ") + e.what(), false);
     return;
+  }
+  if (sink_ && sink_->active()) {
+    if (const session::ControlCycleRecord* rec = nav_.lastCycleRecord()) sink_->push(*rec);
   }
   switch (cmd.kind) {
     case control::MotionCommand::Kind::None: break;
@@ -545,6 +572,23 @@ void ControlThread::forwardEvents() {
   }
 }
 
+void ControlThread::checkTiming(double now, bool fresh_frame) {
+  // R13. Only cycles that handle fresh frames count, and a stale period starts the average
+  // afresh: a tracker that paused is the frame watchdog's business (R4), not a slow loop.
+  if (frame_watchdog_.stale(now)) {
+    timing_.reset();
+    return;
+  }
+  if (!fresh_frame || !timing_.onCycle(now)) return;
+  enterFault(now, EventCode::ControlTimingFault,
+             "control cycles " + fmt(timing_.averagePeriod_s() * 1000, "%.0f") + " ms apart on average over the last " +
+                 std::to_string(timing_.windowCycles() - 1) + " frames (limit " + fmt(timing_.limit_s() * 1000, "%.0f") +
+                 " ms): the loop is not keeping up with the tracker (" + std::to_string(status_.frames_missed) +
+                 " frames missed so far); check the computer's load and the tracker's frame rate",
+             false);
+  timing_.reset();
+}
+
 // ---- cycle ------------------------------------------------------------------------------------
 
 void ControlThread::cycle(const std::optional<Stamped<PoseFrame>>& fresh) {
@@ -564,6 +608,7 @@ void ControlThread::cycle(const std::optional<Stamped<PoseFrame>>& fresh) {
   const double t_encoder = clock_.now_s();
   const auto rs = robot_state_.latest();
   const RobotState robot = rs ? rs->value : RobotState{};
+  checkTiming(now, fresh_frame);
   evaluateSafety(now, fresh_frame);
   fresh_frame_this_cycle_ = fresh_frame;
   const double t_safety = clock_.now_s();

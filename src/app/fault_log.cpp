@@ -60,6 +60,7 @@ const char* eventCodeName(EventCode c) {
     case EventCode::FaultAcknowledged: return "operator.fault_ack";
     case EventCode::NavigatorMessage: return "navigator.message";
     case EventCode::ControlOverrun: return "control.overrun";
+    case EventCode::ControlTimingFault: return "control.timing_fault";
     case EventCode::QueueOverflow: return "control.queue_overflow";
     case EventCode::NetworkConnection: return "network.connection";
     case EventCode::NetworkMessageIgnored: return "network.message_ignored";
@@ -106,6 +107,22 @@ std::uint64_t FaultLog::lastSequence() const {
 std::uint64_t FaultLog::droppedCount() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return dropped_;
+}
+
+std::optional<EventCode> eventCodeFromName(const std::string& name) {
+  for (int i = 0; i <= static_cast<int>(kLastEventCode); ++i) {
+    const auto c = static_cast<EventCode>(i);
+    if (name == eventCodeName(c)) return c;
+  }
+  return std::nullopt;
+}
+
+std::optional<EventSource> eventSourceFromName(const std::string& name) {
+  for (int i = 0; i <= static_cast<int>(kLastEventSource); ++i) {
+    const auto s = static_cast<EventSource>(i);
+    if (name == eventSourceName(s)) return s;
+  }
+  return std::nullopt;
 }
 
 }  // namespace cathnav::app

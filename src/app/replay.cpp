@@ -1,6 +1,10 @@
 #include "cathnav/app/replay.hpp"
 
+#include "cathnav/app/safety_checks.hpp"
+
 #include <algorithm>
+#include <optional>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -172,7 +176,13 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
   RobotStateInputs inputs(rep.position_source);
   for (const auto& r : stages) inputs.addPosition(r);
   for (const auto& r : commands) inputs.addCommand(r);
-  for (const auto& r : replies) inputs.addReply(r);
+  // The threads record, per cycle, which move the navigator was told had ended (source
+  // "robot_state"); where those rows exist they are the navigator's input, not the VXM's replies.
+  const bool retired_rows = std::any_of(replies.begin(), replies.end(),
+                                        [](const session::VxmReplyRecord& r) { return r.controller == "robot_state"; });
+  for (const auto& r : replies) {
+    if (!retired_rows || r.controller == "robot_state") inputs.addReply(r);
+  }
   for (const auto& r : faults) inputs.addFault(r);
 
   // The cycles to run: the recorded ones, or one per tracker frame.
@@ -188,6 +198,21 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
     for (const auto& f : frames) slots.push_back({f.t_s, f.frame_number, nullptr});
   }
 
+  // Sessions recorded by the threads: the frames the navigator got were judged by the frame
+  // watchdog (R4); a stale one reached it without valid poses. The same watchdog over the
+  // recorded frames gives the same judgement (session_cycle.hpp).
+  std::optional<FrameWatchdog> watchdog;
+  if (const std::string period = metaOr(kMetaFrameWatchdogPeriod); !period.empty()) {
+    try {
+      watchdog.emplace(std::stod(period));
+      const std::string armed = metaOr(kMetaFrameWatchdogArmed);
+      watchdog->arm(armed.empty() ? -std::numeric_limits<double>::infinity() : std::stod(armed));
+    } catch (const std::exception& e) {
+      throw session::SessionError("session '" + path + "': unreadable meta " + kMetaFrameWatchdogPeriod + " / " +
+                                  kMetaFrameWatchdogArmed + " ('" + period + "'): " + e.what());
+    }
+  }
+
   NavigationCycle nav(cfg, kind, calibration);
   std::unordered_map<std::int64_t, std::size_t> frame_index;  // frame number → latest row so far
   std::size_t fi = 0, ai = 0, ci = 0;
@@ -197,7 +222,13 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
     const Slot& slot = slots[i];
     for (; fi < frames.size() && frames[fi].t_s <= slot.t_s; ++fi) frame_index[frames[fi].frame_number] = fi;
     const auto it = frame_index.find(slot.frame_number);
-    const control::TrackerFrame frame = it != frame_index.end() ? navigatorFrame(frames[it->second]) : control::TrackerFrame{};
+    control::TrackerFrame frame = it != frame_index.end() ? navigatorFrame(frames[it->second]) : control::TrackerFrame{};
+    if (watchdog && it != frame_index.end()) {
+      watchdog->onFrame(static_cast<std::uint32_t>(frames[it->second].frame_number), frames[it->second].t_s);
+      if (watchdog->stale(slot.t_s)) {
+        for (auto& sensor : frame.sensors) sensor.valid = false;
+      }
+    }
 
     for (; ai < actions.size() && actions[ai].t_s <= slot.t_s; ++ai) {
       const session::UserActionRecord& a = actions[ai];
@@ -214,7 +245,7 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
       }
     }
     const control::RobotState robot = inputs.at(slot.t_s, nav.lastIssuedId());
-    const CycleOutput out = nav.step(frame, robot, slot.t_s);
+    const CycleOutput out = nav.cycle(frame, robot, slot.t_s);
 
     // Decisions: the recorded rows from this cycle's time up to the next cycle's.
     std::vector<Decision> rec_d, rep_d;

@@ -231,4 +231,40 @@ TipAgreement TipAgreementCheck::update(double now_s, const Eigen::Vector3d& trac
   return now_s - *apart_since_s_ > fault_after_s_ ? TipAgreement::Fault : TipAgreement::Hold;
 }
 
+// ---- ControlTimingMonitor -------------------------------------------------------------------
+
+ControlTimingMonitor::ControlTimingMonitor(double nominal_period_s, double fault_factor, double window_s)
+    : nominal_s_(nominal_period_s), factor_(fault_factor) {
+  if (!(nominal_s_ > 0.0) || !std::isfinite(nominal_s_) || !(factor_ > 1.0) || !std::isfinite(factor_) ||
+      !(window_s >= 2.0 * nominal_s_) || !std::isfinite(window_s)) {
+    throw std::invalid_argument(
+        "ControlTimingMonitor: the nominal period must be > 0 s, the fault factor > 1 and the window at least two periods");
+  }
+  // window_s / nominal periods, plus one start time to span them.
+  const auto periods = static_cast<std::size_t>(std::lround(window_s / nominal_s_));
+  times_.assign(periods + 1, 0.0);
+}
+
+void ControlTimingMonitor::reset() {
+  next_ = 0;
+  count_ = 0;
+}
+
+double ControlTimingMonitor::averagePeriod_s() const {
+  if (count_ < 2) return 0.0;
+  const std::size_t n = times_.size();
+  const std::size_t newest = (next_ + n - 1) % n;
+  const std::size_t oldest = count_ < n ? 0 : next_;
+  return (times_[newest] - times_[oldest]) / static_cast<double>(count_ - 1);
+}
+
+bool ControlTimingMonitor::onCycle(double now_s) {
+  times_[next_] = now_s;
+  next_ = (next_ + 1) % times_.size();
+  if (count_ < times_.size()) ++count_;
+  // Judged only over a full window: the first slow cycles after a start or a reset are the
+  // frame watchdog's and the overrun warning's to report, not an average's.
+  return count_ == times_.size() && averagePeriod_s() > limit_s();
+}
+
 }  // namespace cathnav::app

@@ -344,7 +344,14 @@ void NavigationCycle::request(const NavRequest& r) {
   if (r.kind == NavRequest::Kind::AutomaticGoal && core_.mode() == control::NavMode::Automatic) goal_ = r.automatic;
 }
 
-CycleOutput NavigationCycle::step(const control::TrackerFrame& frame, const control::RobotState& robot, double now_s) {
+control::MotionCommand NavigationCycle::step(const control::TrackerFrame& frame, const control::RobotState& robot, double now_s) {
+  CycleOutput out = cycle(frame, robot, now_s);
+  last_cycle_ = out.cycle;
+  have_last_ = true;
+  return out.command;
+}
+
+CycleOutput NavigationCycle::cycle(const control::TrackerFrame& frame, const control::RobotState& robot, double now_s) {
   CycleOutput out;
   out.command = core_.step(frame, robot, now_s);
   if (out.command.kind == control::MotionCommand::Kind::Move) last_issued_ = out.command.id;

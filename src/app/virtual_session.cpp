@@ -129,7 +129,7 @@ const CycleOutput& VirtualSession::cycle() {
   }
   pending_.clear();
 
-  last_ = nav_->step(frame, robot, t_s_);
+  last_ = nav_->cycle(frame, robot, t_s_);
   push(last_.cycle);
   if (last_.command.kind != control::MotionCommand::Kind::None) {
     lab_->send(last_.command);

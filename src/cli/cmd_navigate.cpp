@@ -109,7 +109,9 @@ int runNavigate(const std::vector<std::string>& argv) {
   }
 
   const auto kind = controller == "baseline" ? control::ControllerKind::Baseline : control::ControllerKind::CathNav;
-  app::NavigatorCore core(app::navigatorParamsFrom(cfg, kind), cfg.catheter, cfg.robot, live.calibration());
+  // The navigator with its per-frame record: a recorded session gets the control_cycles rows the
+  // replay is driven by (session_cycle.hpp), as the virtual-time sessions do.
+  app::NavigationCycle core(cfg, kind, live.calibration());
 
   std::unique_ptr<session::SessionRecorder> recorder;
   if (a.has("record")) {

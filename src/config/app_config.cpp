@@ -157,6 +157,8 @@ AppConfig appConfigFromToml(TomlReader& r) {
   s.tip_disagreement_fault_s = r.number("safety.tip_disagreement_fault_s", 0.01, 10);
   s.device_error_repeat_window_s = r.number("safety.device_error_repeat_window_s", 0, 3600);
   s.homing_deadline_margin_s = r.number("safety.homing_deadline_margin_s", 0.1, 60);
+  s.timing_fault_factor = r.number("safety.timing_fault_factor", 1.2, 10);
+  s.timing_window_s = r.number("safety.timing_window_s", 0.1, 10);
 
   // [igtl] is optional as a whole (a file written before the server existed still loads);
   // a table that is there must be complete.

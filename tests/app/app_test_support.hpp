@@ -3,9 +3,12 @@
 // tracker source, and a bounded wait on the stack's snapshots. Waiting polls a condition; no
 // test asserts on how long a sleep took.
 #include <chrono>
+#include <fstream>
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "cathnav/app/navigation_core.hpp"
@@ -14,6 +17,14 @@
 #include "cathnav/sim/tracker_source.hpp"
 
 namespace cathnav::app::testing {
+
+/// A file's whole text (empty when it cannot be read).
+inline std::string readTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 inline config::AppConfig shippedConfig() {
   return config::loadAppConfig(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml");

@@ -15,6 +15,8 @@
 #include "cathnav/app/nav_bench.hpp"
 #include "cathnav/app/navigation_core.hpp"
 #include "cathnav/app/navigation_stack.hpp"
+#include "cathnav/app/session_cycle.hpp"
+#include "cathnav/session/recorder.hpp"
 #include "cathnav/app/sim_lab.hpp"
 #include "cathnav/devices/line_devices.hpp"
 #include "cathnav/devices/serial_line.hpp"
@@ -27,12 +29,21 @@ inline sim::PlantParams defaultPlant() {
 }
 
 struct PtyStack {
-  explicit PtyStack(LiveOptions options = {})
+  /// `record_path`: record the session there, as `cathnav-cli navigate --record` does.
+  explicit PtyStack(LiveOptions options = {}, const std::string& record_path = {})
       : cfg(shippedConfig()), live(cfg, std::move(options)), lab(*live.lab()), clock(live.clock()) {
-    core = std::make_unique<NavigatorCore>(navigatorParamsFrom(cfg, control::ControllerKind::CathNav), cfg.catheter, cfg.robot,
-                                           live.calibration());
+    // The navigator as the console and `cathnav-cli navigate` run it: with its per-frame record.
+    core = std::make_unique<NavigationCycle>(cfg, control::ControllerKind::CathNav, live.calibration());
+    if (!record_path.empty()) {
+      session::SessionInfo info;
+      info.software_version = "test";
+      info.config_text = readTextFile(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml");
+      info.calibration_text = calibrationText(live.calibration());
+      info.extra["navigator.controller"] = "cathnav";
+      recorder = std::make_unique<session::SessionRecorder>(record_path, info);
+    }
     stack = std::make_unique<NavigationStack>(live.tracker(), live.robot(), live.encoder(), *core, clock,
-                                              StackOptions::fromConfig(cfg));
+                                              StackOptions::fromConfig(cfg), recorder.get());
     stack->start();
   }
   ~PtyStack() { stack->shutdown(); }
@@ -74,7 +85,8 @@ struct PtyStack {
   LiveSetup live;
   PtyCathLab& lab;
   const SteadyClock& clock;
-  std::unique_ptr<NavigatorCore> core;
+  std::unique_ptr<session::SessionRecorder> recorder;  ///< outlives the stack that feeds it
+  std::unique_ptr<NavigationCycle> core;
   std::unique_ptr<NavigationStack> stack;
 };
 

@@ -224,6 +224,27 @@ TEST(MotionQueue, SingleProducerSingleConsumerKeepsOrderAndLosesNothing) {
 
 // ---- FaultLog ---------------------------------------------------------------------------------
 
+// Sessions store codes and sources by name; every value needs its own name and must come back.
+TEST(FaultLog, EveryEventCodeAndSourceHasAUniqueNameThatParsesBack) {
+  std::set<std::string> names;
+  for (int i = 0; i <= static_cast<int>(kLastEventCode); ++i) {
+    const auto c = static_cast<EventCode>(i);
+    const std::string name = eventCodeName(c);
+    EXPECT_NE(name, "?") << i;
+    EXPECT_TRUE(names.insert(name).second) << name;
+    EXPECT_EQ(eventCodeFromName(name), c) << name;
+  }
+  // kLastEventCode really is the last: the next value has no name.
+  EXPECT_STREQ(eventCodeName(static_cast<EventCode>(static_cast<int>(kLastEventCode) + 1)), "?");
+  for (int i = 0; i <= static_cast<int>(kLastEventSource); ++i) {
+    const auto s = static_cast<EventSource>(i);
+    EXPECT_EQ(eventSourceFromName(eventSourceName(s)), s);
+  }
+  EXPECT_STREQ(eventSourceName(static_cast<EventSource>(static_cast<int>(kLastEventSource) + 1)), "?");
+  EXPECT_FALSE(eventCodeFromName("no.such.code").has_value());
+  EXPECT_FALSE(eventSourceFromName("").has_value());
+}
+
 TEST(FaultLog, EventsGetConsecutiveSequenceNumbersAndCanBeReadSinceAnyOfThem) {
   FaultLog log(16);
   EXPECT_EQ(log.append(1.0, EventSeverity::Warning, EventSource::Tracker, EventCode::TrackerReplyRejected, "bad CRC"), 1u);

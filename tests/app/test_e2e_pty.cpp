@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
+#include "cathnav/app/replay.hpp"
+#include "cathnav/session/reader.hpp"
 
 #include "pty_stack_support.hpp"
 
@@ -11,7 +16,11 @@ using namespace cathnav;
 using namespace cathnav::app;
 using namespace cathnav::app::testing;
 
-TEST(EndToEndPty, BothDevicesStartUp_AndAutomaticNavigationBringsTheTipToTheHighRaLandmark) {
+// One run per landmark of the simulated right atrium (reference coil moved there), each from
+// the mid-RA start pose with a fresh start-up of both devices.
+class EndToEndPty : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EndToEndPty, BothDevicesStartUp_AndAutomaticNavigationBringsTheTipToTheLandmark) {
   PtyStack s;
   const double t0 = s.clock.now_s();
   ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 10.0)) << s.logText();
@@ -23,7 +32,7 @@ TEST(EndToEndPty, BothDevicesStartUp_AndAutomaticNavigationBringsTheTipToTheHigh
   EXPECT_EQ(s.live.tracker().handles()[2], 0x0C);
   EXPECT_LT(s.clock.now_s() - t0, 5.0);
 
-  s.navigateTo("high_ra");
+  s.navigateTo(GetParam());
   // Success as the navigation benchmark counts it: the true tip-to-target distance, averaged
   // over a heart cycle, within the tip radius (2 mm) — here within 40 s of real time.
   const double period = 60.0 / s.lab.plant().params().heart.rate_bpm;
@@ -49,4 +58,48 @@ TEST(EndToEndPty, BothDevicesStartUp_AndAutomaticNavigationBringsTheTipToTheHigh
   // here, possibly under a sanitizer, at most one frame in fifty.
   EXPECT_LE(a.control.frames_missed * 50, a.control.frames_processed);
   EXPECT_GT(a.robot.moves_completed, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Landmarks, EndToEndPty, ::testing::Values("high_ra", "low_ra", "tricuspid_annulus"),
+                         [](const ::testing::TestParamInfo<const char*>& i) { return std::string(i.param); });
+
+// Issue 7 / R18: a session the threads record in real time holds the navigator's per-frame rows
+// (control_cycles) and, replayed through the same navigator with the recorded configuration,
+// reproduces every row and every decision: the session holds what the navigator was handed
+// (frames, the watchdog's stale judgement, positions, which moves had ended, faults, requests).
+TEST(EndToEndPtyRecording, ALiveSessionHasTheNavigatorsRowsAndReplaysThroughTheSameNavigator) {
+  const std::string path = "/tmp/cathnav-live-replay-" + std::to_string(::getpid()) + ".session";
+  std::filesystem::remove(path);
+  std::uint64_t processed = 0;
+  {
+    PtyStack s({}, path);
+    ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 10.0)) << s.logText();
+    s.navigateTo("high_ra");
+    // Long enough to plan and make several moves.
+    ASSERT_TRUE(waitUntil([&] { return s.snap().robot.moves_completed >= 3; }, 30.0)) << s.logText();
+    processed = s.snap().control.frames_processed;
+    s.stack->shutdown();
+  }
+  session::SessionReader reader(path);
+  const auto cycles = reader.controlCycles();
+  EXPECT_GE(cycles.size(), processed);
+  // Cycles woken without a new frame and those before the first usable frame have no estimate.
+  std::size_t estimated = 0;
+  for (const auto& c : cycles) estimated += c.q_a.allFinite() ? 1 : 0;
+  EXPECT_GT(estimated, 100u);
+
+  const ReplayReport rep = replaySession(path);
+  EXPECT_TRUE(rep.exact_inputs);
+  EXPECT_EQ(rep.cycles, cycles.size());
+  EXPECT_EQ(rep.compared_cycle_rows, cycles.size());
+  EXPECT_GT(rep.recorded_moves, 0u);
+  EXPECT_EQ(rep.replayed_moves, rep.recorded_moves);
+  EXPECT_EQ(rep.differing_decisions, 0u) << (rep.first_difference ? rep.first_difference->recorded + " vs " + rep.first_difference->replayed : "");
+  EXPECT_EQ(rep.differing_cycle_rows, 0u) << (rep.first_cycle_difference ? rep.first_cycle_difference->field : "");
+  std::printf("live replay: %llu cycles, %llu differing rows (first: %s), %llu/%llu moves, %llu differing decisions\n",
+              static_cast<unsigned long long>(rep.cycles), static_cast<unsigned long long>(rep.differing_cycle_rows),
+              rep.first_cycle_difference ? rep.first_cycle_difference->field.c_str() : "-",
+              static_cast<unsigned long long>(rep.replayed_moves), static_cast<unsigned long long>(rep.recorded_moves),
+              static_cast<unsigned long long>(rep.differing_decisions));
+  std::filesystem::remove(path);
 }

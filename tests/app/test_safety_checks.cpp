@@ -319,3 +319,67 @@ TEST(FrameClockEstimate, AContradictionRestartsTheEstimateInsteadOfWaitingForeve
   est.onFresh(11, 1.040);
   EXPECT_GE(est.nextRequest_s(), 1.040);
 }
+
+// ---- ControlTimingMonitor (R13) -------------------------------------------------------------
+
+TEST(ControlTimingMonitor, RejectsANonPositivePeriodAFactorOfOneOrLessAndAWindowUnderTwoPeriods) {
+  EXPECT_THROW(ControlTimingMonitor(0.0, 2.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(ControlTimingMonitor(0.025, 1.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(ControlTimingMonitor(0.025, 2.0, 0.04), std::invalid_argument);
+  EXPECT_THROW(ControlTimingMonitor(0.025, NAN, 1.0), std::invalid_argument);
+  EXPECT_NO_THROW(ControlTimingMonitor(0.025, 2.0, 0.05));
+}
+
+TEST(ControlTimingMonitor, CyclesAtTheNominalRateNeverFault) {
+  ControlTimingMonitor m(0.025, 2.0, 1.0);
+  for (int i = 0; i < 400; ++i) EXPECT_FALSE(m.onCycle(0.025 * i)) << i;
+  EXPECT_EQ(m.windowCycles(), 41u);
+  EXPECT_NEAR(m.averagePeriod_s(), 0.025, 1e-12);
+}
+
+TEST(ControlTimingMonitor, FaultsOnlyOnceTheFullWindowAveragesAboveTwiceNominal) {
+  ControlTimingMonitor m(0.025, 2.0, 1.0);  // 40 periods
+  // 51 ms apart: just above the 50 ms limit. The first 40 cycles fill the window silently.
+  double t = 0.0;
+  for (int i = 0; i < 40; ++i, t += 0.051) EXPECT_FALSE(m.onCycle(t)) << i;
+  EXPECT_TRUE(m.onCycle(t));
+  EXPECT_NEAR(m.averagePeriod_s(), 0.051, 1e-9);
+}
+
+TEST(ControlTimingMonitor, AnAverageJustUnderTheLimitDoesNotFault_AndOneLateCycleIsNotEnough) {
+  ControlTimingMonitor m(0.025, 2.0, 1.0);
+  double t = 0.0;
+  for (int i = 0; i < 200; ++i, t += 0.049) EXPECT_FALSE(m.onCycle(t)) << i;
+  // One 400 ms gap among 25 ms cycles: the 40-period average is (39 × 25 + 400) / 40 ≈ 34 ms.
+  ControlTimingMonitor n(0.025, 2.0, 1.0);
+  t = 0.0;
+  for (int i = 0; i < 100; ++i, t += 0.025) EXPECT_FALSE(n.onCycle(t));
+  t += 0.4;
+  for (int i = 0; i < 100; ++i, t += 0.025) EXPECT_FALSE(n.onCycle(t)) << i;
+}
+
+TEST(ControlTimingMonitor, ASustainedSlowdownFaultsWithinOneWindowOfItsStart) {
+  ControlTimingMonitor m(0.025, 2.0, 1.0);
+  double t = 0.0;
+  for (int i = 0; i < 100; ++i, t += 0.025) ASSERT_FALSE(m.onCycle(t));
+  // From here 100 ms apart: the average passes 50 ms once more than a third of the window is slow.
+  int slow_cycles = 0;
+  bool fault = false;
+  while (!fault && slow_cycles < 100) {
+    t += 0.1;
+    ++slow_cycles;
+    fault = m.onCycle(t);
+  }
+  EXPECT_TRUE(fault);
+  // (40 − k) × 25 + k × 100 > 40 × 50 ⇔ k > 13.3
+  EXPECT_EQ(slow_cycles, 14);
+}
+
+TEST(ControlTimingMonitor, ResetForgetsTheHistory_SoATrackerGapDoesNotCountAgainstTheLoop) {
+  ControlTimingMonitor m(0.025, 2.0, 1.0);
+  double t = 0.0;
+  for (int i = 0; i < 30; ++i, t += 0.1) ASSERT_FALSE(m.onCycle(t));  // slow, but the window is not full yet
+  m.reset();
+  EXPECT_EQ(m.averagePeriod_s(), 0.0);
+  for (int i = 0; i < 200; ++i, t += 0.025) EXPECT_FALSE(m.onCycle(t)) << i;
+}

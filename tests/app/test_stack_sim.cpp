@@ -27,11 +27,12 @@ const model::HandlePosition kStart{127.0, 0.0, 14.0};
 
 struct SimStack {
   explicit SimStack(double shuttle_travel_mm = 40.0, control::NavMode mode = control::NavMode::Motorized,
-                    bool with_encoders = true, session::SessionRecorder* recorder = nullptr)
+                    bool with_encoders = true, session::SessionRecorder* recorder = nullptr,
+                    double tracker_rate_hz = 40.0)
       : cfg(shippedConfig()),
         robot(cfg.robot, clock, SimRobotOptions{kStart}),
         encoders(robot, clock),
-        tracker(source, clock, SimTrackerOptions{}),
+        tracker(source, clock, SimTrackerOptions{tracker_rate_hz}),
         core(kStart, model::HandlePosition{kStart.travel_mm + shuttle_travel_mm, kStart.twist_deg, kStart.knob_deg}, mode) {
     StackOptions o = StackOptions::fromConfig(cfg);
     o.vxm.robot = cfg.robot;
@@ -230,6 +231,33 @@ TEST(StackSim, WhenTheTrackerLineClosesForGood_ItStaysDownAfterOneReinitialisati
   ASSERT_TRUE(waitUntil([&] { return s.snap().tracker.device == devices::DeviceState::Active && !s.snap().tracker.down; }, 2.0));
   s.stack->acknowledgeFault();
   ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Normal; }, 2.0)) << s.logText();
+}
+
+// R13. The configuration says 40 Hz; a tracker (or a starved loop) delivering 15 Hz keeps every
+// frame fresh and under the 100 ms watchdog, yet the control cycles average 67 ms apart, more than
+// twice the 25 ms the watchdogs are built on: that is a Fault, with the figures in its message.
+TEST(StackSim, WhenControlCyclesAverageMoreThanTwiceTheFramePeriodApart_ItFaultsWithTheFigures) {
+  SimStack s(40.0, control::NavMode::Motorized, true, nullptr, 15.0);
+  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Fault; }, 8.0)) << s.logText();
+  const auto a = s.snap();
+  EXPECT_EQ(a.control.fault_code, EventCode::ControlTimingFault);
+  EXPECT_THAT(a.control.safety_reason, HasSubstr("apart on average"));
+  EXPECT_THAT(a.control.safety_reason, HasSubstr("limit 50 ms"));
+  EXPECT_EQ(a.robot.activity, RobotActivity::Idle);
+  // Nothing moves while it is latched.
+  s.engage();
+  ASSERT_TRUE(s.waitCycles(5));
+  EXPECT_NE(s.snap().robot.activity, RobotActivity::Moving);
+}
+
+// Inside the limit: 30 Hz (33 ms apart, under 50 ms) runs for three windows without a timing fault.
+TEST(StackSim, ControlCyclesSlowerThanNominalButUnderTwiceThePeriodDoNotFault) {
+  SimStack s(40.0, control::NavMode::Motorized, true, nullptr, 30.0);
+  ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 5.0)) << s.logText();
+  const auto f0 = s.snap().control.frames_processed;
+  ASSERT_TRUE(waitUntil([&] { return s.snap().control.frames_processed >= f0 + 120; }, 10.0));
+  EXPECT_NE(s.snap().control.safety, SafetyState::Fault) << s.logText();
+  EXPECT_FALSE(s.logHas(EventCode::ControlTimingFault));
 }
 
 TEST(StackSim, WhenAStageStalls_TheFollowingErrorFaultsNamingTheAxis) {

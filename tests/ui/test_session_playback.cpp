@@ -21,6 +21,7 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include "cathnav/app/session_cycle.hpp"
@@ -80,10 +81,11 @@ std::string uniquePath(const std::string& stem) {
 /// Records the test session: 40 frames at 40 Hz from t = 10 s, a control cycle 1 ms after each,
 /// three navigator states, stage positions, three moves and a halt, one event (written the way
 /// app::SessionSink writes the fault log).
-std::string recordSession() {
+std::string recordSession(const std::string& config_text = {}) {
   const std::string path = uniquePath("session.cathnav");
   session::SessionInfo info;
   info.software_version = "test";
+  info.config_text = config_text;
   info.calibration_text = app::calibrationText(recordedCalibration());
   info.extra["session.kind"] = "navigation";
   session::SessionRecorder rec(path, info);
@@ -500,6 +502,51 @@ TEST_F(ConsoleInPlayback, ABadFileIsAMessageAndTheConsoleStaysLive) {
   EXPECT_TRUE(window_->statusMessageText().contains(QStringLiteral("format version 2"))) << window_->statusMessageText().toStdString();
   EXPECT_FALSE(window_->playbackBar()->isVisible());
   fs::remove(newer);
+}
+
+
+// ---- the session's own configuration ------------------------------------------------------
+
+std::string shippedConfigText() {
+  std::ifstream in(sourceConfig("cathnav.toml"));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(SessionPlaybackConfig, ASessionWithoutAConfigurationSaysSoAndHasNone) {
+  const std::string path = recordSession();
+  const SessionPlayback pb = SessionPlayback::open(path);
+  EXPECT_FALSE(pb.config().has_value());
+  EXPECT_NE(pb.configError().find("no configuration"), std::string::npos) << pb.configError();
+  fs::remove(path);
+}
+
+TEST(SessionPlaybackConfig, AnInvalidRecordedConfigurationIsReportedNotUsed) {
+  std::string text = shippedConfigText();
+  const auto at = text.find("stale_after_s = 0.1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("stale_after_s = 0.1").size(), "stale_after_s = -1");
+  const std::string path = recordSession(text);
+  const SessionPlayback pb = SessionPlayback::open(path);
+  EXPECT_FALSE(pb.config().has_value());
+  EXPECT_NE(pb.configError().find("stale_after_s"), std::string::npos) << pb.configError();
+  fs::remove(path);
+}
+
+TEST_F(ConsoleInPlayback, DuringPlaybackTheConsoleUsesTheSessionsConfigurationAndAfterItTheLabs) {
+  std::string text = shippedConfigText();
+  const auto at = text.find("stale_after_s = 0.1");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("stale_after_s = 0.1").size(), "stale_after_s = 0.2");
+  const std::string path = recordSession(text);
+  EXPECT_DOUBLE_EQ(console_->config().tracker.stale_after_s, 0.1);
+  ASSERT_TRUE(window_->openPlaybackFile(QString::fromStdString(path)));
+  ASSERT_TRUE(console_->playback()->config().has_value()) << console_->playback()->configError();
+  EXPECT_DOUBLE_EQ(console_->config().tracker.stale_after_s, 0.2);
+  console_->closePlayback();
+  EXPECT_DOUBLE_EQ(console_->config().tracker.stale_after_s, 0.1);
+  fs::remove(path);
 }
 
 }  // namespace

@@ -48,6 +48,8 @@ struct ControlThreadOptions {
   double completion_margin_s = 0.5;
   double backstop_margin_s = 0.25;
   double overrun_warning_interval_s = 120.0;  ///< R13: a compute overrun is a rate-limited warning
+  double timing_fault_factor = 2.0;           ///< R13: average cycle period above this × frame period → Fault
+  double timing_window_s = 1.0;
   double encoder_max_age_s = 0.1;             ///< an older encoder reading is not used
 
   /// Every figure from the loaded configuration ([tracker], [safety]).
@@ -96,6 +98,7 @@ class ControlThread {
 
   void applyOperator(double now);
   void evaluateSafety(double now, bool fresh_frame);
+  void checkTiming(double now, bool fresh_frame);
   void enterFault(double now, EventCode code, const std::string& reason, bool robot_related);
   void enterPause(double now, EventCode code, const std::string& reason);
   void enterQualityStop(double now, const std::string& reason);
@@ -126,6 +129,7 @@ class ControlThread {
   SessionSink* sink_;
 
   FrameWatchdog frame_watchdog_;
+  ControlTimingMonitor timing_;
   TrackingQualityMonitor quality_;
   FollowingErrorCheck following_;
   TipAgreementCheck tip_check_;
@@ -141,6 +145,7 @@ class ControlThread {
   EventCode fault_code_ = EventCode::FaultRaised;
   std::uint64_t acked_robot_fault_generation_ = 0;
   bool recorded_robot_fault_ = false;
+  std::uint64_t recorded_retired_id_ = 0;
   std::string stop_reason_;         // operator STOP or quality stop (needs resume)
   std::string pause_causes_;        // current pause conditions, in words (empty: none)
   std::string awaiting_reason_;     // automatic mode: resume needed even after the cause cleared

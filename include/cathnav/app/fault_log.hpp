@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,7 @@ enum class EventCode : int {
   FaultAcknowledged,
   NavigatorMessage,
   ControlOverrun,         ///< the control computation took longer than a frame period
+  ControlTimingFault,     ///< R13: control cycles on average too far apart for the tracker's rate
   QueueOverflow,
   NetworkConnection,      ///< OpenIGTLink server listening, client connected or gone
   NetworkMessageIgnored,  ///< a message from the network was malformed, unknown or not allowed
@@ -59,6 +61,12 @@ enum class EventCode : int {
   ThreadScheduling,       ///< a device or control thread's scheduling (real-time granted or not)
 };
 const char* eventCodeName(EventCode c);
+/// The last enumerator of each enum: loops over every value end here (keep them last).
+inline constexpr EventCode kLastEventCode = EventCode::ThreadScheduling;
+inline constexpr EventSource kLastEventSource = EventSource::Network;
+/// Back from the stable names (as a session stores them); nullopt for a name no value has.
+std::optional<EventCode> eventCodeFromName(const std::string& name);
+std::optional<EventSource> eventSourceFromName(const std::string& name);
 
 struct LogEvent {
   std::uint64_t sequence = 0;  ///< 1, 2, 3, … in append order

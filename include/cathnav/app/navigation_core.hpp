@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "cathnav/control/navigator.hpp"
+#include "cathnav/session/records.hpp"
 
 namespace cathnav::app {
 
@@ -58,6 +59,10 @@ class NavigationCore {
   virtual control::NavMode mode() const = 0;
   /// nullopt while no registered prediction exists (no estimate yet, robot moving).
   virtual std::optional<TipPair> tipCrossCheck() const = 0;
+  /// The control_cycles row of the last step() (calibration, estimate, λ, δq, target) when this
+  /// core keeps one (NavigationCycle, session_cycle.hpp), so that the threads record what the
+  /// virtual-time sessions record; nullptr otherwise.
+  virtual const session::ControlCycleRecord* lastCycleRecord() const { return nullptr; }
 };
 
 class NavigatorCore final : public NavigationCore {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -141,6 +142,37 @@ class TipAgreementCheck {
   double fault_after_s_;
   std::optional<double> apart_since_s_;
   double last_distance_mm_ = 0.0;
+};
+
+// ---- control timing health (R13) -----------------------------------------------------------
+
+/// The control loop is paced by the tracker's frames. If, on average over a window, the cycles
+/// that handle fresh frames come further apart than `fault_factor` × the nominal frame period,
+/// the loop cannot keep up with the tracker (an overloaded computer, a starved thread) and every
+/// watchdog figure built on the nominal period is wrong: that is a Fault. A single late cycle is
+/// not: its compute overrun is a rate-limited warning, and a tracker that stops delivering is
+/// the frame watchdog's case (R4). Gaps that are the tracker's doing (a stale period, a
+/// re-initialisation) are not the loop's: the owner calls reset() when freshness returns.
+class ControlTimingMonitor {
+ public:
+  /// window_s: how much nominal time the average spans (≥ 2 periods).
+  ControlTimingMonitor(double nominal_period_s, double fault_factor, double window_s);
+
+  /// A cycle that handled a fresh frame started at now_s. Returns true when the window is full
+  /// and its average period exceeds fault_factor × nominal.
+  bool onCycle(double now_s);
+  void reset();
+  /// Average period over the retained cycles; 0 until two cycles were seen.
+  double averagePeriod_s() const;
+  double limit_s() const { return nominal_s_ * factor_; }
+  std::size_t windowCycles() const { return times_.size(); }
+
+ private:
+  double nominal_s_;
+  double factor_;
+  std::vector<double> times_;  ///< ring of the last window+1 cycle start times
+  std::size_t next_ = 0;
+  std::size_t count_ = 0;
 };
 
 }  // namespace cathnav::app

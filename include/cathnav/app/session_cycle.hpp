@@ -16,11 +16,19 @@
 //     one row per cycle at the cycle's time;
 //   * `motion_commands`: a Move with command_id = the navigator's id at the cycle's time; a
 //     Halt with command_id 0 and program "K"/"D";
-//   * `vxm_replies` with a command_id: that move ended (the robot is idle) at t_s;
-//   * `faults` with source "robot", code "fault" / "fault_cleared": the robot's fault flag;
+//   * `vxm_replies` with a command_id: that move ended (the robot is idle) at t_s; sessions
+//     recorded by the threads also have rows with source "robot_state" (reply "retired"): the
+//     highest move id the navigator was told had ended, at that cycle's time — where present,
+//     only these feed the replay;
+//   * `faults` with source "robot_state", code "fault" / "fault_cleared": the fault flag the
+//     navigator was handed (source "robot" rows are events of the robot thread);
 //   * `user_actions` "nav_request" (detail = encodeNavRequest), "estop", "acknowledge": the
 //     operator calls, applied before the step of the cycle at the same t_s;
-//   * `control_cycles`: one row per step (its t_s and frame_number drive the replay).
+//   * `control_cycles`: one row per step (its t_s and frame_number drive the replay);
+//   * meta `control.frame_watchdog_s` and `control.frame_watchdog_armed_s` (sessions recorded
+//     by the threads): the navigator was handed a frame without valid poses whenever the frame
+//     watchdog (R4) judged tracking stale; the replay runs the same FrameWatchdog over the
+//     recorded frame numbers and times to hand over the same frames.
 // The "O1 frame" of the cycle records is the navigator's base frame F (nav_observer.hpp):
 // origin O1, the base sensor's axes with its twist since the first frame removed, so that θ2
 // is the shaft twist accumulated since the session started.
@@ -47,6 +55,9 @@ session::TrackerFrameRecord trackerFrameRecord(const control::TrackerFrame& fram
 control::TrackerFrame navigatorFrame(const session::TrackerFrameRecord& record);
 
 // ---- operator calls -----------------------------------------------------------------------------
+
+inline constexpr const char* kMetaFrameWatchdogPeriod = "control.frame_watchdog_s";
+inline constexpr const char* kMetaFrameWatchdogArmed = "control.frame_watchdog_armed_s";
 
 namespace SessionAction {
 inline constexpr const char* kNavRequest = "nav_request";
@@ -122,18 +133,27 @@ struct CycleOutput {
 };
 
 /// The navigator of the live application (NavigatorCore over control::Navigator) plus the
-/// per-frame estimate that fills the control_cycles row.
-class NavigationCycle {
+/// per-frame estimate that fills the control_cycles row. The threads (ControlThread) drive it
+/// through NavigationCore; the virtual-time sessions and the replay call cycle() directly: one
+/// navigator, one record, whichever clock runs it.
+class NavigationCycle final : public NavigationCore {
  public:
   NavigationCycle(const config::AppConfig& cfg, control::ControllerKind kind, const model::CalibrationVectors& calibration);
 
   /// Operator calls; they take effect at the next step().
-  void request(const NavRequest& r);
-  void stop() { core_.stop(); }
-  void acknowledge() { core_.acknowledge(); }
+  void request(const NavRequest& r) override;
+  void stop() override { core_.stop(); }
+  void acknowledge() override { core_.acknowledge(); }
 
-  /// One control cycle at now_s.
-  CycleOutput step(const control::TrackerFrame& frame, const control::RobotState& robot, double now_s);
+  /// One control cycle at now_s: the decision and its record.
+  CycleOutput cycle(const control::TrackerFrame& frame, const control::RobotState& robot, double now_s);
+
+  // ---- NavigationCore (the threads' view) ----
+  control::MotionCommand step(const control::TrackerFrame& frame, const control::RobotState& robot, double now_s) override;
+  control::NavStatus status() const override { return core_.status(); }
+  control::NavMode mode() const override { return core_.mode(); }
+  std::optional<TipPair> tipCrossCheck() const override { return core_.tipCrossCheck(); }
+  const session::ControlCycleRecord* lastCycleRecord() const override { return have_last_ ? &last_cycle_ : nullptr; }
 
   const control::Navigator& navigator() const { return core_.navigator(); }
   /// The id of the last Move issued (0 before the first).
@@ -148,6 +168,8 @@ class NavigationCycle {
   NavigatorCore core_;
   std::optional<control::AutomaticGoal> goal_;
   std::uint64_t last_issued_ = 0;
+  bool have_last_ = false;
+  session::ControlCycleRecord last_cycle_;
   std::string last_state_;
   std::string last_message_;
   // Per-frame estimate (3.8)/(3.9), independent of the navigator's own (heart-cycle) estimate.

@@ -110,6 +110,8 @@ struct SafetyConfig {
   double tip_disagreement_fault_s = 0.5;        ///< … for longer than this → Fault
   double device_error_repeat_window_s = 30.0;   ///< a second device error within this stays down (R14)
   double homing_deadline_margin_s = 2.0;        ///< homing deadline = travel/speed + this (R10)
+  double timing_fault_factor = 2.0;             ///< R13: control cycles on average this × the frame period apart → Fault
+  double timing_window_s = 1.0;                 ///< … averaged over this much nominal time
 };
 
 /// The OpenIGTLink server (docs/interop.md). The table is optional so that older files still

@@ -69,22 +69,37 @@ class CathLab {
 
   /// The sensor-to-shaft vectors the navigator uses (the console draws the catheter with them).
   virtual model::CalibrationVectors calibration() const;
+
+  /// The session file this lab records into (every frame, command, state and event, from
+  /// construction to shutdown; docs/session-format.md), or empty when it does not record.
+  virtual std::string recordingPath() const { return {}; }
 };
+
+/// Where a console session is recorded when the user names no file: $CATHNAV_SESSION_DIR, else
+/// $XDG_DATA_HOME/cathnav/sessions, else ~/.local/share/cathnav/sessions (created), named by
+/// the local start time: cathnav-YYYYMMDD-HHMMSS.session. Throws std::runtime_error when no
+/// directory can be made.
+std::string defaultSessionPath();
 
 /// The simulated cath lab in this process, the way `cathnav-cli navigate --sim` runs it
 /// (app/live_setup.hpp): the plant's Aurora, VXM pair and encoder line emulated on
 /// pseudo-terminals and opened by the real drivers. Throws config::ConfigError or
 /// std::exception with a message on bad files.
-std::unique_ptr<CathLab> makeSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path);
+std::unique_ptr<CathLab> makeSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
+                                              const std::string& record_path = {});
 
 /// The lighter simulated cath lab: the app layer's in-process devices (app/sim_devices.hpp)
 /// directly over the plant, no wire protocol. Starts in well under a second; its Aurora line can
 /// be closed and reconnected.
-std::unique_ptr<CathLab> makeDirectSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path);
+std::unique_ptr<CathLab> makeDirectSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
+                                              const std::string& record_path = {});
 
 /// Hardware on named serial ports (CathNav never probes ports); `encoder_device` may be empty.
+/// Every factory records the session into `record_path` when it is not empty (the file must not
+/// exist yet: a session is never overwritten).
 std::unique_ptr<CathLab> makeHardwareCathLab(const std::string& app_config_path, const std::string& aurora_device,
-                                             const std::string& vxm_device, const std::string& encoder_device);
+                                             const std::string& vxm_device, const std::string& encoder_device,
+                                             const std::string& record_path = {});
 
 /// The shipped defaults: config/cathnav.toml and config/plant/default.toml (CATHNAV_CONFIG_DIR
 /// in the environment overrides the directory).

@@ -40,7 +40,8 @@ class Console : public QObject {
   ~Console() override;
 
   CathLab& lab() { return lab_; }
-  const config::AppConfig& config() const { return lab_.config(); }
+  /// The lab's configuration; during playback the session's own when it recorded a valid one.
+  const config::AppConfig& config() const;
 
   /// Starts the GUI timer: polls every `poll_ms`; without new frames the panels still get a
   /// snapshot every `display_ms` (device states, counters).

@@ -77,6 +77,8 @@ class MainWindow : public QMainWindow {
   void showEvent(QShowEvent* e) override;
 
  private:
+  /// The title of the live console: the lab and where this session is being recorded.
+  QString liveTitle() const;
   QDockWidget* addPanel(QWidget* panel, const QString& title, const QString& object_name, Qt::DockWidgetArea area);
   void onSnapshot(const app::AppSnapshot& s);
   void onPerf(const ConsolePerf& p);

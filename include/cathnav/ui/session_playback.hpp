@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "cathnav/app/control_status.hpp"
+#include "cathnav/config/app_config.hpp"
 #include "cathnav/model/calibration.hpp"
 #include "cathnav/session/reader.hpp"
 #include "cathnav/session/records.hpp"
@@ -50,6 +51,10 @@ class SessionPlayback {
   /// The calibration recorded in meta.calibration_text (nullopt when absent or unreadable; the
   /// console then draws with its own).
   const std::optional<model::CalibrationVectors>& calibration() const { return calibration_; }
+  /// The configuration recorded in meta.config_text (nullopt when absent or not a valid
+  /// configuration; the console then uses its own, and configError() says why).
+  const std::optional<config::AppConfig>& config() const { return config_; }
+  const std::string& configError() const { return config_error_; }
   std::string metaValue(const std::string& key) const;
 
   // ---- latest record at or before t (nullptr before the stream's first record) ----------------
@@ -81,6 +86,8 @@ class SessionPlayback {
   std::vector<session::FaultRecord> faults_;
   std::vector<std::pair<std::string, std::string>> meta_;
   std::optional<model::CalibrationVectors> calibration_;
+  std::optional<config::AppConfig> config_;
+  std::string config_error_;
   double start_s_ = 0.0;
   double end_s_ = 0.0;
 };

@@ -15,6 +15,7 @@
 #include "cathnav/app/navigation_stack.hpp"
 #include "cathnav/app/sim_devices.hpp"
 #include "cathnav/app/virtual_session.hpp"
+#include "cathnav/igtl/igtl_server.hpp"
 #include "cathnav/session/recorder.hpp"
 #include "cathnav/config/app_config.hpp"
 #include "cathnav/sim/plant.hpp"
@@ -70,23 +71,39 @@ class StackedCathLab : public CathLab {
     if (started_) return;
     started_ = true;
     stack_->start();
+    if (igtl_) {
+      // A taken port must not keep the console from running the cath lab: it is said in the
+      // event log and the navigation panel, and the stream is simply not there.
+      try {
+        igtl_->start();
+      } catch (const std::exception& e) {
+        igtl_error_ = e.what();
+        stack_->log().append(stack_clock_->now_s(), app::EventSeverity::Warning, app::EventSource::Network,
+                             app::EventCode::NetworkConnection, "OpenIGTLink server not started: " + igtl_error_);
+      }
+    }
   }
   bool started() const override { return started_; }
   void shutdown() override {
+    if (igtl_) igtl_->stop();  // before the stack whose buffers it reads
     if (started_) stack_->shutdown();
   }
+  igtl::IgtlServer* networkServer() override { return igtl_.get(); }
+  std::string networkServerError() const override { return igtl_error_; }
 
  protected:
-  StackedCathLab(config::AppConfig cfg, std::string config_path, std::string record_path)
+  StackedCathLab(config::AppConfig cfg, std::string config_path, LabOptions options)
       : cfg_(std::move(cfg)),
         nav_params_(app::navigatorParamsFrom(cfg_, control::ControllerKind::CathNav)),
         config_path_(std::move(config_path)),
-        record_path_(std::move(record_path)) {}
+        record_path_(options.record_path),
+        options_(std::move(options)) {}
   /// Called by the derived constructor once its devices exist. `devices` names them in the
   /// session's meta.
   void buildStack(app::TrackerDevice& tracker, app::RobotDevice& robot, app::EncoderDevice* encoder, const Clock& clock,
                   const model::CalibrationVectors& calibration, const std::string& devices) {
     calibration_ = calibration;
+    stack_clock_ = &clock;
     // NavigationCycle: the navigator plus its per-frame record (what a session stores).
     nav_ = std::make_unique<app::NavigationCycle>(cfg_, control::ControllerKind::CathNav, calibration_);
     if (!record_path_.empty()) {
@@ -105,10 +122,16 @@ class StackedCathLab : public CathLab {
     }
     stack_ = std::make_unique<app::NavigationStack>(tracker, robot, encoder, *nav_, clock, app::StackOptions::fromConfig(cfg_),
                                                     recorder_.get());
+    if (options_.igtl || cfg_.igtl.enabled) {
+      igtl::IgtlServerOptions o = igtl::IgtlServerOptions::fromConfig(cfg_.igtl);
+      if (options_.igtl_port) o.port = *options_.igtl_port;
+      igtl_ = std::make_unique<igtl::IgtlServer>(*stack_, calibration_, clock, o);
+    }
   }
   /// The derived destructor calls this before its devices go away.
   void tearDown() {
     shutdown();
+    igtl_.reset();
     stack_.reset();
     nav_.reset();
     if (recorder_) recorder_->close();  // marks the file cleanly closed
@@ -128,6 +151,10 @@ class StackedCathLab : public CathLab {
   std::unique_ptr<session::SessionRecorder> recorder_;  ///< outlives the stack that feeds it
   std::unique_ptr<app::NavigationCycle> nav_;
   std::unique_ptr<app::NavigationStack> stack_;
+  LabOptions options_;
+  std::unique_ptr<igtl::IgtlServer> igtl_;  ///< reads the stack's buffers: goes first
+  std::string igtl_error_;
+  const Clock* stack_clock_ = nullptr;
   bool started_ = false;
 };
 
@@ -135,8 +162,8 @@ class StackedCathLab : public CathLab {
 
 class LiveCathLab final : public StackedCathLab {
  public:
-  LiveCathLab(config::AppConfig cfg, app::LiveOptions options, std::string config_path, std::string record_path)
-      : StackedCathLab(std::move(cfg), std::move(config_path), std::move(record_path)), live_(cfg_, std::move(options)) {
+  LiveCathLab(config::AppConfig cfg, app::LiveOptions options, std::string config_path, LabOptions lab_options)
+      : StackedCathLab(std::move(cfg), std::move(config_path), std::move(lab_options)), live_(cfg_, std::move(options)) {
     buildStack(live_.tracker(), live_.robot(), live_.encoder(), live_.clock(), live_.calibration(), description());
     if (live_.lab()) {
       scene_ = chamberSceneOf(live_.lab()->plant());
@@ -177,8 +204,8 @@ class LiveCathLab final : public StackedCathLab {
 
 class DirectCathLab final : public StackedCathLab {
  public:
-  DirectCathLab(config::AppConfig cfg, sim::PlantParams plant_params, std::string config_path, std::string record_path)
-      : StackedCathLab(std::move(cfg), std::move(config_path), std::move(record_path)),
+  DirectCathLab(config::AppConfig cfg, sim::PlantParams plant_params, std::string config_path, LabOptions lab_options)
+      : StackedCathLab(std::move(cfg), std::move(config_path), std::move(lab_options)),
         plant_(std::move(plant_params)),
         robot_(cfg_.robot, clock_, robotOptions(plant_)),
         encoders_(robot_, clock_),
@@ -265,28 +292,28 @@ std::string defaultSessionPath() {
 }
 
 std::unique_ptr<CathLab> makeSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
-                                              const std::string& record_path) {
+                                              const LabOptions& options) {
   app::LiveOptions o;
   o.sim = true;
   o.plant_file = plant_config_path;
-  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o), app_config_path, record_path);
+  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o), app_config_path, options);
 }
 
 std::unique_ptr<CathLab> makeDirectSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
-                                                    const std::string& record_path) {
+                                                    const LabOptions& options) {
   return std::make_unique<DirectCathLab>(config::loadAppConfig(app_config_path), sim::loadPlantParams(plant_config_path),
-                                         app_config_path, record_path);
+                                         app_config_path, options);
 }
 
 std::unique_ptr<CathLab> makeHardwareCathLab(const std::string& app_config_path, const std::string& aurora_device,
                                              const std::string& vxm_device, const std::string& encoder_device,
-                                             const std::string& record_path) {
+                                             const LabOptions& options) {
   app::LiveOptions o;
   o.sim = false;
   o.aurora_device = aurora_device;
   o.vxm_device = vxm_device;
   o.encoder_device = encoder_device;
-  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o), app_config_path, record_path);
+  return std::make_unique<LiveCathLab>(config::loadAppConfig(app_config_path), std::move(o), app_config_path, options);
 }
 
 }  // namespace cathnav::ui

@@ -1,5 +1,7 @@
 #include "cathnav/ui/console.hpp"
 
+#include "cathnav/igtl/igtl_server.hpp"
+
 #include <QDebug>
 #include <QTextStream>
 
@@ -274,6 +276,12 @@ bool Console::openPlayback(const QString& path, QString* error) {
   }
   // Nobody could watch a moving robot while the console shows a recording: halt it first.
   if (lab_.started()) stop(QStringLiteral("session opened for playback"));
+  // Nor may the network set targets meanwhile; the operator re-enables it after playback.
+  if (igtl::IgtlServer* server = lab_.networkServer(); server && server->acceptTargets()) {
+    server->setAcceptTargets(false);
+    lab_.stack().log().append(lab_.clock().now_s(), app::EventSeverity::Info, app::EventSource::Operator,
+                              app::EventCode::NetworkConnection, "targets from network disabled for playback");
+  }
   playback_ = std::move(pb);
   transport_ = std::make_unique<PlaybackTransport>(playback_->start_s(), playback_->end_s());
   playback_frame_index_.reset();

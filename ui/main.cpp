@@ -62,10 +62,12 @@ int main(int argc, char** argv) {
   const QCommandLineOption record_opt(QStringLiteral("record"),
                                       QStringLiteral("record the session into this file (default: a new file in the session directory)"),
                                       QStringLiteral("file"));
+  const QCommandLineOption igtl_opt(QStringLiteral("igtl"),
+                                    QStringLiteral("run the OpenIGTLink server (docs/interop.md) whatever [igtl] enabled says"));
   const QCommandLineOption no_record_opt(QStringLiteral("no-record"), QStringLiteral("do not record this session"));
   const QCommandLineOption fresh_opt(QStringLiteral("default-layout"), QStringLiteral("ignore the remembered window layout"));
   for (const auto* o : {&config_opt, &plant_opt, &hardware_opt, &aurora_opt, &vxm_opt, &encoder_opt, &direct_opt, &connect_opt, &demo_opt, &all_opt, &perf_opt, &perf_interval_opt,
-                        &run_for_opt, &shot_opt, &calib_opt, &engineer_opt, &tour_opt, &fresh_opt, &playback_opt, &record_opt, &no_record_opt})
+                        &run_for_opt, &shot_opt, &calib_opt, &engineer_opt, &tour_opt, &fresh_opt, &playback_opt, &record_opt, &no_record_opt, &igtl_opt})
     cli.addOption(*o);
   cli.process(app);
 
@@ -76,13 +78,16 @@ int main(int argc, char** argv) {
     const std::string record = cli.isSet(no_record_opt) ? std::string()
                                : cli.isSet(record_opt)  ? cli.value(record_opt).toStdString()
                                                         : defaultSessionPath();
+    LabOptions lo;
+    lo.record_path = record;
+    lo.igtl = cli.isSet(igtl_opt);
     if (cli.isSet(hardware_opt)) {
       lab = makeHardwareCathLab(cfg, cli.value(aurora_opt).toStdString(), cli.value(vxm_opt).toStdString(),
-                                cli.value(encoder_opt).toStdString(), record);
+                                cli.value(encoder_opt).toStdString(), lo);
     } else if (cli.isSet(direct_opt)) {
-      lab = makeDirectSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), record);
+      lab = makeDirectSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), lo);
     } else {
-      lab = makeSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), record);
+      lab = makeSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), lo);
     }
     if (!record.empty()) std::fprintf(stderr, "cathnav: recording this session to %s\n", record.c_str());
   } catch (const std::exception& e) {

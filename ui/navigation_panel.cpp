@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cathnav/igtl/igtl_server.hpp"
 #include "cathnav/ui/console.hpp"
 #include "cathnav/ui/ui_style.hpp"
 
@@ -111,8 +112,27 @@ NavigationPanel::NavigationPanel(Console& console, QWidget* parent) : QWidget(pa
   target_label_ = new QLabel;
   target_label_->setObjectName(QStringLiteral("targetLabel"));
   tgrid->addWidget(target_label_, row + 1, 0, 1, 4);
+  // Targets from the network (OpenIGTLink, docs/interop.md): off until the operator ticks it, and
+  // only where the lab runs the server. A network target is a goal for automatic navigation,
+  // never a motion command; the server also refuses it outside automatic mode and in any halt.
+  network_targets_ = new QCheckBox(tr("targets from network (OpenIGTLink)"));
+  network_targets_->setObjectName(QStringLiteral("networkTargets"));
+  network_label_ = new QLabel;
+  network_label_->setObjectName(QStringLiteral("networkLabel"));
+  tgrid->addWidget(network_targets_, row + 2, 0, 1, 4);
+  tgrid->addWidget(network_label_, row + 3, 0, 1, 4);
+  connect(network_targets_, &QCheckBox::toggled, this, [this](bool on) {
+    igtl::IgtlServer* server = console_.lab().networkServer();
+    if (!server || server->acceptTargets() == on) return;
+    server->setAcceptTargets(on);
+    // Into the event log, and so into the session: who allowed the network to set targets, when.
+    console_.lab().stack().log().append(console_.lab().clock().now_s(), app::EventSeverity::Info, app::EventSource::Operator,
+                                        app::EventCode::NetworkConnection,
+                                        on ? "operator enabled targets from network" : "operator disabled targets from network");
+  });
   layout->addWidget(target_box);
   connect(&console_, &Console::targetChanged, this, &NavigationPanel::onTargetChanged);
+  updateNetwork();
 
   // ---- commands
   auto* cmd = new QGridLayout;
@@ -252,7 +272,31 @@ QString NavigationPanel::stateText() const { return state_->text(); }
 QString NavigationPanel::messageText() const { return message_->text(); }
 int NavigationPanel::progressPercent() const { return progress_->value(); }
 
+void NavigationPanel::updateNetwork() {
+  igtl::IgtlServer* server = console_.lab().networkServer();
+  const bool running = server && server->running();
+  if (!console_.inPlayback()) network_targets_->setEnabled(running);
+  {
+    const QSignalBlocker block(network_targets_);
+    network_targets_->setChecked(running && server->acceptTargets());
+  }
+  if (!server) {
+    network_label_->setText(tr("OpenIGTLink server off ([igtl] enabled, or start with --igtl)"));
+  } else if (!running) {
+    const std::string why = console_.lab().networkServerError();
+    network_label_->setText(why.empty() ? tr("OpenIGTLink server starts when connected")
+                                        : tr("OpenIGTLink server not running: %1").arg(QString::fromStdString(why)));
+  } else {
+    const igtl::IgtlServerCounters c = server->counters();
+    network_label_->setText(tr("OpenIGTLink on port %1: %2 client(s), %3 target(s) taken")
+                                .arg(server->port())
+                                .arg(static_cast<qulonglong>(c.clients_open))
+                                .arg(static_cast<qulonglong>(c.targets_submitted)));
+  }
+}
+
 void NavigationPanel::onSnapshot(const app::AppSnapshot& s) {
+  updateNetwork();
   const auto& nav = s.control.nav;
   if (landmark_ && landmark_->currentText().toStdString() != console_.lab().referenceLandmark()) {
     // Someone else moved the simulated coil (the demo, the tour): show where it is.

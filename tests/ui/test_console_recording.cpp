@@ -49,7 +49,7 @@ TEST(ConsoleRecording, AConsoleSessionIsRecordedWithFramesControlCyclesActionsAn
   TempDir dir;
   const std::string file = (dir.path / "console.session").string();
   std::unique_ptr<CathLab> lab;
-  ASSERT_NO_THROW(lab = makeDirectSimulatedCathLab(sourceConfig("cathnav.toml"), sourceConfig("plant/default.toml"), file));
+  ASSERT_NO_THROW(lab = makeDirectSimulatedCathLab(sourceConfig("cathnav.toml"), sourceConfig("plant/default.toml"), LabOptions{file, false, {}}));
   EXPECT_EQ(lab->recordingPath(), file);
   std::uint64_t frames_seen = 0;
   {
@@ -94,7 +94,7 @@ TEST(ConsoleRecording, AnExistingSessionFileIsNeverOverwritten) {
   TempDir dir;
   const std::string file = (dir.path / "taken.session").string();
   { std::ofstream(file) << "an earlier session"; }
-  EXPECT_ANY_THROW(makeDirectSimulatedCathLab(sourceConfig("cathnav.toml"), sourceConfig("plant/default.toml"), file));
+  EXPECT_ANY_THROW(makeDirectSimulatedCathLab(sourceConfig("cathnav.toml"), sourceConfig("plant/default.toml"), LabOptions{file, false, {}}));
   EXPECT_EQ(fileText(file), "an earlier session");
 }
 

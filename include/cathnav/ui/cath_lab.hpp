@@ -18,7 +18,18 @@
 #include "cathnav/model/calibration.hpp"
 #include "cathnav/ui/scene_geometry.hpp"
 
+namespace cathnav::igtl {
+class IgtlServer;
+}
+
 namespace cathnav::ui {
+
+/// How a lab is run beyond its devices.
+struct LabOptions {
+  std::string record_path;       ///< record the session into this new file (empty: no recording)
+  bool igtl = false;             ///< run the OpenIGTLink server even if `[igtl] enabled` is false
+  std::optional<int> igtl_port;  ///< another port than `[igtl] port` (0: any free port, for tests)
+};
 
 /// A landmark of the anatomy, for the target list and the 3D view (tracker frame, at rest).
 struct SceneLandmark {
@@ -70,6 +81,12 @@ class CathLab {
   /// The sensor-to-shaft vectors the navigator uses (the console draws the catheter with them).
   virtual model::CalibrationVectors calibration() const;
 
+  /// The OpenIGTLink server streaming this lab's poses (docs/interop.md), or nullptr when it
+  /// does not run one. Its "targets from network" switch is the navigation panel's checkbox.
+  virtual igtl::IgtlServer* networkServer() { return nullptr; }
+  /// Why the server is not running although it should (e.g. its port is taken); empty otherwise.
+  virtual std::string networkServerError() const { return {}; }
+
   /// The session file this lab records into (every frame, command, state and event, from
   /// construction to shutdown; docs/session-format.md), or empty when it does not record.
   virtual std::string recordingPath() const { return {}; }
@@ -86,20 +103,21 @@ std::string defaultSessionPath();
 /// pseudo-terminals and opened by the real drivers. Throws config::ConfigError or
 /// std::exception with a message on bad files.
 std::unique_ptr<CathLab> makeSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
-                                              const std::string& record_path = {});
+                                              const LabOptions& options = {});
 
 /// The lighter simulated cath lab: the app layer's in-process devices (app/sim_devices.hpp)
 /// directly over the plant, no wire protocol. Starts in well under a second; its Aurora line can
 /// be closed and reconnected.
 std::unique_ptr<CathLab> makeDirectSimulatedCathLab(const std::string& app_config_path, const std::string& plant_config_path,
-                                              const std::string& record_path = {});
+                                              const LabOptions& options = {});
 
 /// Hardware on named serial ports (CathNav never probes ports); `encoder_device` may be empty.
-/// Every factory records the session into `record_path` when it is not empty (the file must not
-/// exist yet: a session is never overwritten).
+/// Every factory records the session into `options.record_path` when it is not empty (the file
+/// must not exist yet: a session is never overwritten) and runs the OpenIGTLink server when
+/// `options.igtl` or the configuration's `[igtl] enabled` says so.
 std::unique_ptr<CathLab> makeHardwareCathLab(const std::string& app_config_path, const std::string& aurora_device,
                                              const std::string& vxm_device, const std::string& encoder_device,
-                                             const std::string& record_path = {});
+                                             const LabOptions& options = {});
 
 /// The shipped defaults: config/cathnav.toml and config/plant/default.toml (CATHNAV_CONFIG_DIR
 /// in the environment overrides the directory).

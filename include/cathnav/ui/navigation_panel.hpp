@@ -46,6 +46,8 @@ class NavigationPanel : public QWidget {
 
  private:
   void applyTyped();
+  /// The OpenIGTLink row: the checkbox follows the server's switch, the label its state.
+  void updateNetwork();
   void updateStopwatchLabel();
 
   Console& console_;
@@ -58,6 +60,8 @@ class NavigationPanel : public QWidget {
   QDoubleSpinBox* z_ = nullptr;
   QComboBox* landmark_ = nullptr;
   QCheckBox* on_tissue_ = nullptr;
+  QCheckBox* network_targets_ = nullptr;
+  QLabel* network_label_ = nullptr;
   QPushButton* navigate_ = nullptr;
   QLabel* state_ = nullptr;
   QLabel* message_ = nullptr;

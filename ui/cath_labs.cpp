@@ -140,6 +140,7 @@ class StackedCathLab : public CathLab {
 
  public:
   std::string recordingPath() const override { return recorder_ ? record_path_ : std::string(); }
+  std::string configText() const override { return readWholeFile(config_path_); }
 
  protected:
 
@@ -266,7 +267,9 @@ class DirectCathLab final : public StackedCathLab {
 std::string defaultAppConfigPath() { return (std::filesystem::path(configDir()) / "cathnav.toml").string(); }
 std::string defaultPlantConfigPath() { return (std::filesystem::path(configDir()) / "plant" / "default.toml").string(); }
 
-std::string defaultSessionPath() {
+std::string defaultSessionPath() { return newSessionPath("cathnav"); }
+
+std::string newSessionPath(const std::string& prefix) {
   std::filesystem::path dir;
   if (const char* env = std::getenv("CATHNAV_SESSION_DIR"); env && *env) {
     dir = env;
@@ -286,8 +289,8 @@ std::string defaultSessionPath() {
   char stamp[32];
   std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &local);
   // Two consoles started in the same second get -2, -3, …: a session is never overwritten.
-  std::filesystem::path p = dir / (std::string("cathnav-") + stamp + ".session");
-  for (int i = 2; std::filesystem::exists(p); ++i) p = dir / (std::string("cathnav-") + stamp + "-" + std::to_string(i) + ".session");
+  std::filesystem::path p = dir / (prefix + "-" + stamp + ".session");
+  for (int i = 2; std::filesystem::exists(p); ++i) p = dir / (prefix + "-" + stamp + "-" + std::to_string(i) + ".session");
   return p.string();
 }
 

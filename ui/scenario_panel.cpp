@@ -12,9 +12,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "cathnav/app/navigation_core.hpp"
+#include "cathnav/app/session_cycle.hpp"
+#include "cathnav/app/virtual_session.hpp"
+#include "cathnav/session/recorder.hpp"
+#include "cathnav/ui/cath_lab.hpp"
 #include "cathnav/ui/console.hpp"
 
 namespace cathnav::ui {
@@ -126,12 +131,15 @@ void ScenarioPanel::run() {
   try {
     const session::ScenarioPlan plan = session::planScenario(spec(), start_, console_.config().robot);
     plan_.clear();
+    points_ = plan.points;
     for (const auto& p : plan.points) plan_.push_back(p.pose);
     plan_.push_back(start_);  // the plan ends one step short of the start pose: return to it
+    if (!startRecording(plan)) return;
   } catch (const std::exception& e) {
     status_->setText(tr("scenario refused: %1").arg(QString::fromUtf8(e.what())));
     return;
   }
+  settling_ = false;
   index_ = 0;
   running_ = true;
   returning_ = false;
@@ -140,6 +148,55 @@ void ScenarioPanel::run() {
   progress_->setValue(0);
   if (console_.latest().control.nav.mode != control::NavMode::Motorized) console_.setMode(control::NavMode::Motorized);
   submitCurrent();
+}
+
+namespace {
+std::string num17(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+}  // namespace
+
+bool ScenarioPanel::startRecording(const session::ScenarioPlan& plan) {
+  // The meta keys of `cathnav-cli scenario` (app/scenario_runner.cpp), so that the analysis
+  // treats a console run like any other scenario session.
+  const session::ScenarioSpec& s = plan.spec;
+  session::SessionInfo info;
+  info.software_version = app::kCathNavVersion;
+  info.config_text = console_.lab().configText();
+  info.calibration_text = app::calibrationText(console_.lab().calibration());
+  info.extra["session.kind"] = "scenario";
+  info.extra["session.recorded_by"] = "cathnav (console scenario panel)";
+  info.extra["navigator.controller"] = "cathnav";
+  info.extra["devices"] = console_.lab().description();
+  info.extra["scenario.kind"] = session::scenarioKindName(s.kind);
+  info.extra["scenario.profile"] = session::scenarioProfileName(s.profile);
+  info.extra["scenario.repetitions"] = std::to_string(s.repetitions);
+  info.extra["scenario.step"] = num17(s.step);
+  info.extra["scenario.steps_per_cycle"] = std::to_string(plan.stepsPerCycle());
+  info.extra["scenario.twist_amplitude_deg"] = num17(s.twist_amplitude_deg);
+  info.extra["scenario.knob_amplitude_deg"] = num17(s.knob_amplitude_deg);
+  info.extra["scenario.travel_amplitude_mm"] = num17(s.travel_amplitude_mm);
+  info.extra["scenario.start"] = num17(start_.travel_mm) + "," + num17(start_.twist_deg) + "," + num17(start_.knob_deg);
+  try {
+    const std::string path = newSessionPath(std::string("scenario-") + session::scenarioKindName(s.kind) + "-" +
+                                            session::scenarioProfileName(s.profile));
+    recording_ = std::make_shared<session::SessionRecorder>(path, info);
+    recording_path_ = path;
+  } catch (const std::exception& e) {
+    status_->setText(tr("scenario refused: cannot record it: %1").arg(QString::fromUtf8(e.what())));
+    return false;
+  }
+  console_.lab().stack().attachSegmentRecorder(recording_);
+  return true;
+}
+
+void ScenarioPanel::stopRecording() {
+  if (!recording_) return;
+  console_.lab().stack().detachSegmentRecorder();
+  recording_->close();
+  recording_.reset();
 }
 
 void ScenarioPanel::submitCurrent() {
@@ -179,11 +236,14 @@ bool ScenarioPanel::reached(const app::AppSnapshot& s, const model::HandlePositi
 void ScenarioPanel::end(bool completed, const QString& why) {
   running_ = false;
   returning_ = false;
+  const bool recorded = recording_ != nullptr;
+  stopRecording();
   run_->setEnabled(true);
   cancel_->setEnabled(false);
   if (completed) progress_->setValue(100);
-  status_->setText(why);
-  emit finished(completed, why);
+  const QString text = recorded ? tr("%1 — recorded to %2").arg(why, QString::fromStdString(recording_path_)) : why;
+  status_->setText(text);
+  emit finished(completed, text);
 }
 
 void ScenarioPanel::onSnapshot(const app::AppSnapshot& s) {
@@ -196,6 +256,20 @@ void ScenarioPanel::onSnapshot(const app::AppSnapshot& s) {
   }
   const model::HandlePosition& h = returning_ ? start_ : plan_[index_];
   if (reached(s, h)) {
+    // One sample per plan point, a settle time after the set point was reached (the thesis
+    // sampled once per step; app/scenario_runner.cpp does the same in virtual time).
+    if (!returning_ && index_ < points_.size()) {
+      if (!settling_) {
+        settling_ = true;
+        since_reached_.start();
+        return;
+      }
+      if (since_reached_.elapsed() < static_cast<qint64>(settle_s_ * 1000) || !s.has_frame) return;
+      const session::ScenarioPoint& pt = points_[index_];
+      console_.lab().stack().record(session::ScenarioStepRecord{console_.lab().clock().now_s(), pt.repetition, pt.step,
+                                                                pt.pose.travel_mm, pt.pose.twist_deg, pt.pose.knob_deg});
+    }
+    settling_ = false;
     if (returning_) {
       end(false, tr("cancelled: back at the start pose"));
       return;

@@ -384,8 +384,27 @@ void NavigationCycle::estimate(const control::TrackerFrame& frame, session::Cont
   // Calibration (Alg 3.3) and the base frame F are the navigator's observer's: this frame was
   // usable exactly when the observer took it.
   const auto latest = core_.navigator().observer().latest();
-  if (!latest || latest->t_s != frame.timestamp_s || latest->t_s == last_sample_t_s_) return;
+  if (!latest || latest->t_s != frame.timestamp_s) return;
+  if (latest->t_s == last_sample_t_s_) {
+    // A cycle woken between frames (the threads step the navigator on a timer too) steps on the
+    // same frame again: its row carries that frame's estimate, with no new joint motion.
+    if (have_estimate_row_) {
+      const session::ControlCycleRecord& e = last_estimate_row_;
+      rec.o1_mm = e.o1_mm;
+      rec.o4_mm = e.o4_mm;
+      rec.o6_mm = e.o6_mm;
+      rec.tip_measured_o1_mm = e.tip_measured_o1_mm;
+      rec.chord_measured_mm = e.chord_measured_mm;
+      rec.q_a = e.q_a;
+      rec.residual_mm = e.residual_mm;
+      rec.tip_model_o1_mm = e.tip_model_o1_mm;
+      rec.chord_model_mm = e.chord_model_mm;
+      rec.lambda = e.lambda;
+    }
+    return;
+  }
   last_sample_t_s_ = latest->t_s;
+  have_estimate_row_ = false;  // set again once this frame's estimate is complete
   const control::ShaftObservation& obs = latest->observation;
   rec.o1_mm = obs.o1_tracker_mm;
   rec.o4_mm = obs.o4_tracker_mm;
@@ -428,6 +447,8 @@ void NavigationCycle::estimate(const control::TrackerFrame& frame, session::Cont
   rec.tip_model_o1_mm = model::tipPosition(catheter_, q);                       // (2.2)
   rec.chord_model_mm = model::chordLength(catheter_.bending_length_mm, q.theta3_rad);  // (2.11)
   rec.lambda = control::dampingFactor(params_.gains.dls, model::positionJacobianDeterminant(catheter_, q));  // (2.19)
+  last_estimate_row_ = rec;
+  have_estimate_row_ = true;
 }
 
 void NavigationCycle::target(double now_s, session::ControlCycleRecord& rec) const {

@@ -19,13 +19,30 @@ session::SensorStatus toSessionStatus(SensorStatus s) {
   return session::SensorStatus::Missing;
 }
 
+void SessionSink::attachSegment(std::shared_ptr<session::SessionRecorder> recorder) {
+  std::lock_guard<std::mutex> lock(segment_mutex_);
+  segment_ = std::move(recorder);
+  segment_attached_ = segment_ != nullptr;
+}
+
+void SessionSink::detachSegment() { attachSegment(nullptr); }
+
 void SessionSink::push(session::Record record) {
+  if (segment_attached_.load()) {
+    std::shared_ptr<session::SessionRecorder> segment;
+    {
+      std::lock_guard<std::mutex> lock(segment_mutex_);
+      segment = segment_;
+    }
+    // Its own refusals are counted and written as gaps by that recorder.
+    if (segment) segment->tryPush(recorder_ ? record : std::move(record));
+  }
   if (!recorder_) return;
   if (!recorder_->tryPush(std::move(record))) ++refused_;
 }
 
 void SessionSink::trackerFrame(const PoseFrame& frame) {
-  if (!recorder_) return;
+  if (!active()) return;
   session::TrackerFrameRecord r;
   r.frame_number = frame.frame_number;
   r.t_s = frame.received_s;

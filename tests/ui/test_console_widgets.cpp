@@ -19,10 +19,12 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include "cathnav/config/app_config.hpp"
+#include "cathnav/session/analysis.hpp"
 #include "cathnav/ui/calibration_wizard.hpp"
 #include "cathnav/ui/cath_lab.hpp"
 #include "cathnav/ui/console.hpp"
@@ -326,6 +328,10 @@ TEST_F(ConsoleOnSimulatedLab, ViewsRepaintAtTheTrackerRateAndTheCountersAreShown
 }
 
 TEST_F(ConsoleOnSimulatedLab, AScenarioRunsItsSetPointsAndReturnsToTheStartPose) {
+  // Each run is a session of its own: keep it out of the user's session directory.
+  char dir_template[] = "/tmp/cathnav-scn-XXXXXX";
+  const fs::path dir = ::mkdtemp(dir_template);
+  ::setenv("CATHNAV_SESSION_DIR", dir.c_str(), 1);
   connectAndWaitReady();
   session::ScenarioSpec spec;
   spec.kind = session::ScenarioKind::Deflection;
@@ -351,6 +357,36 @@ TEST_F(ConsoleOnSimulatedLab, AScenarioRunsItsSetPointsAndReturnsToTheStartPose)
   const double step = console_->config().robot.axis(model::Axis::Knob).unitsPerStep();
   EXPECT_NEAR(snap().robot.commanded.knob_deg, start.knob_deg, 2 * step);
   EXPECT_NEAR(snap().robot.commanded.twist_deg, start.twist_deg, 1e-9);
+
+  // The run's own session: the scenario's meta, one sample per plan point in order, each paired
+  // with a control cycle that has the calibrated tip and the model's (what the analysis needs).
+  ASSERT_FALSE(panel->recordingPath().empty());
+  EXPECT_EQ(fs::path(panel->recordingPath()).parent_path(), dir);
+  EXPECT_TRUE(panel->statusText().contains(QString::fromStdString(panel->recordingPath())));
+  const session::SessionData data = session::loadSessionData(panel->recordingPath());
+  EXPECT_EQ(data.meta.at("scenario.kind"), "deflection");
+  EXPECT_EQ(data.meta.at("session.kind"), "scenario");
+  EXPECT_FALSE(data.meta.at("config_text").empty());
+  const session::ScenarioPlan plan = session::planScenario(panel->spec(), start, console_->config().robot);
+  ASSERT_EQ(plan.points.size(), 4u);
+  ASSERT_EQ(data.steps.size(), plan.points.size());
+  for (std::size_t i = 0; i < data.steps.size(); ++i) {
+    EXPECT_EQ(data.steps[i].repetition, plan.points[i].repetition);
+    EXPECT_EQ(data.steps[i].step, plan.points[i].step);
+    EXPECT_NEAR(data.steps[i].knob_deg, plan.points[i].pose.knob_deg, 1e-9);
+    EXPECT_NEAR(data.steps[i].twist_deg, start.twist_deg, 1e-9);
+  }
+  std::size_t skipped = 0;
+  const auto samples = session::pairScenarioSamples(data, &skipped);
+  EXPECT_EQ(samples.size(), 4u);
+  EXPECT_EQ(skipped, 0u);
+  for (const auto& s : samples) {
+    EXPECT_TRUE(s.cycle.tip_measured_o1_mm.allFinite());
+    EXPECT_TRUE(s.cycle.tip_model_o1_mm.allFinite());
+    EXPECT_LE(s.cycle.t_s, s.step.t_s);
+  }
+  ::unsetenv("CATHNAV_SESSION_DIR");
+  fs::remove_all(dir);
 }
 
 TEST_F(ConsoleOnSimulatedLab, ClickingInThe3DViewSetsTheTarget) {

@@ -65,6 +65,13 @@ class NavigationStack {
   /// The GUI's timer: nullopt if any buffer is busy at this instant (try again next tick).
   std::optional<AppSnapshot> trySnapshot(std::size_t recent_events = 20) const;
 
+  /// A record from beside the threads (the console's scenario steps, a registration), into the
+  /// session and any attached segment. Any thread; never waits for the disk.
+  void record(session::Record r) { sink_.push(std::move(r)); }
+  /// See SessionSink::attachSegment.
+  void attachSegmentRecorder(std::shared_ptr<session::SessionRecorder> r) { sink_.attachSegment(std::move(r)); }
+  void detachSegmentRecorder() { sink_.detachSegment(); }
+
   const FaultLog& log() const { return log_; }
   /// For services beside the threads (the OpenIGTLink server) that add their own events.
   FaultLog& log() { return log_; }

@@ -178,6 +178,8 @@ class NavigationCycle final : public NavigationCore {
   bool have_obs_ = false;
   control::ShaftObservation prev_obs_;
   double last_sample_t_s_ = -1e300;
+  session::ControlCycleRecord last_estimate_row_;  ///< the estimate columns of the last new frame
+  bool have_estimate_row_ = false;
 };
 
 }  // namespace cathnav::app

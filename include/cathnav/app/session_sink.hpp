@@ -4,6 +4,8 @@
 // the disk). A sink without a recorder does nothing, so the threads call it unconditionally.
 #include <atomic>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "cathnav/app/fault_log.hpp"
@@ -18,7 +20,13 @@ class SessionSink {
   /// `recorder` may be null (no recording); it must outlive the sink.
   explicit SessionSink(session::SessionRecorder* recorder = nullptr) : recorder_(recorder) {}
 
-  bool active() const { return recorder_ != nullptr; }
+  bool active() const { return recorder_ != nullptr || segment_attached_.load(); }
+
+  /// A second recorder for a part of the session (e.g. the console's scenario runs, each in a
+  /// file of its own for the analysis): from attach to detach it gets a copy of every record.
+  /// Any thread; the threads' pushes take a mutex only to copy the pointer, never for the disk.
+  void attachSegment(std::shared_ptr<session::SessionRecorder> recorder);
+  void detachSegment();
   void trackerFrame(const PoseFrame& frame);
   /// Frame numbers the tracker produced but CathNav rejected (cause e.g. "rejected_crc").
   void frameGap(std::int64_t first_frame, std::int64_t last_frame, double t_s, const std::string& cause);
@@ -36,6 +44,9 @@ class SessionSink {
  private:
   session::SessionRecorder* recorder_;
   std::atomic<std::uint64_t> refused_{0};
+  std::atomic<bool> segment_attached_{false};
+  mutable std::mutex segment_mutex_;
+  std::shared_ptr<session::SessionRecorder> segment_;
 };
 
 /// The session recorder's status name for a sensor status.

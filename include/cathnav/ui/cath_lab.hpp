@@ -90,6 +90,8 @@ class CathLab {
   /// The session file this lab records into (every frame, command, state and event, from
   /// construction to shutdown; docs/session-format.md), or empty when it does not record.
   virtual std::string recordingPath() const { return {}; }
+  /// The configuration file's text as loaded (what a session records as meta.config_text).
+  virtual std::string configText() const { return {}; }
 };
 
 /// Where a console session is recorded when the user names no file: $CATHNAV_SESSION_DIR, else
@@ -97,6 +99,9 @@ class CathLab {
 /// the local start time: cathnav-YYYYMMDD-HHMMSS.session. Throws std::runtime_error when no
 /// directory can be made.
 std::string defaultSessionPath();
+/// The same directory, another name: `<prefix>-YYYYMMDD-HHMMSS.session` (e.g. the scenario
+/// panel's "scenario-twist-linear").
+std::string newSessionPath(const std::string& prefix);
 
 /// The simulated cath lab in this process, the way `cathnav-cli navigate --sim` runs it
 /// (app/live_setup.hpp): the plant's Aurora, VXM pair and encoder line emulated on

@@ -8,10 +8,16 @@
 #include <QElapsedTimer>
 #include <QWidget>
 
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "cathnav/app/control_status.hpp"
 #include "cathnav/session/scenario_plan.hpp"
+
+namespace cathnav::session {
+class SessionRecorder;
+}
 
 class QComboBox;
 class QDoubleSpinBox;
@@ -34,6 +40,8 @@ class ScenarioPanel : public QWidget {
   int setPointsDone() const { return static_cast<int>(index_); }
   QString statusText() const;
   session::ScenarioSpec spec() const;
+  /// The session file of the last run (empty before the first).
+  const std::string& recordingPath() const { return recording_path_; }
 
  public slots:
   void run();
@@ -46,6 +54,10 @@ class ScenarioPanel : public QWidget {
 
  private:
   void submitCurrent();
+  /// The scenario's own session file (the one `cathnav-cli analyze` reads), attached to the
+  /// stack for the run; false with the reason in the status line when it cannot be created.
+  bool startRecording(const session::ScenarioPlan& plan);
+  void stopRecording();
   void end(bool completed, const QString& why);
   bool reached(const app::AppSnapshot& s, const model::HandlePosition& h) const;
 
@@ -63,6 +75,12 @@ class ScenarioPanel : public QWidget {
   QLabel* status_ = nullptr;
 
   std::vector<model::HandlePosition> plan_;  ///< the plan's poses, then the start pose
+  std::vector<session::ScenarioPoint> points_;  ///< the plan's samples (repetition, step, pose)
+  std::shared_ptr<session::SessionRecorder> recording_;
+  std::string recording_path_;
+  bool settling_ = false;      ///< reached; waiting settle_s_ before the sample
+  QElapsedTimer since_reached_;
+  double settle_s_ = 0.1;      ///< from "set point reached" to the sample (a few tracker frames)
   model::HandlePosition start_;
   std::size_t index_ = 0;
   bool running_ = false;

@@ -1,13 +1,13 @@
 # One library per layer of docs/architecture.md; dependencies point down only.
 cathnav_layer(cathnav_model   model   Eigen3::Eigen Boost::boost)
 cathnav_layer(cathnav_control control cathnav_model)
+# Anatomy meshes and point-based registration (issue 8): geometry over model, files via assimp.
+cathnav_layer(cathnav_anatomy anatomy cathnav_model assimp::assimp)
 cathnav_layer(cathnav_config  config  cathnav_control PkgConfig::TOMLPP)
-cathnav_layer(cathnav_sim     sim     cathnav_model cathnav_config Threads::Threads)
+cathnav_layer(cathnav_sim     sim     cathnav_model cathnav_anatomy cathnav_config Threads::Threads)
 cathnav_layer(cathnav_devices devices cathnav_model cathnav_config Threads::Threads)
 cathnav_layer(cathnav_session session cathnav_control cathnav_config SQLite::SQLite3)
 cathnav_layer(cathnav_app     app     cathnav_devices cathnav_session cathnav_sim cathnav_control Threads::Threads)
-# Anatomy meshes and point-based registration (issue 8): geometry over model, files via assimp.
-cathnav_layer(cathnav_anatomy anatomy cathnav_model assimp::assimp)
 # Beside app (it serves app's buffers to the network), below ui.
 cathnav_layer(cathnav_igtl    igtl    cathnav_app OpenIGTLink::OpenIGTLink Threads::Threads)
 

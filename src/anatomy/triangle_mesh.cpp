@@ -436,10 +436,21 @@ bool MeshIndex::contains(const Eigen::Vector3d& p) const {
 
 double MeshIndex::signedDistance(const Eigen::Vector3d& p) const {
   checkClosed("signedDistance");
-  const ClosestPoint c = closestPoint(p);
+  return signedDistance(p, closestPoint(p));
+}
+
+double MeshIndex::signedDistance(const Eigen::Vector3d& p, const ClosestPoint& c) const {
+  checkClosed("signedDistance");
   if (c.distance == 0.0) return 0.0;
   const bool inside = (p - c.point).dot(pseudoNormal(c)) <= 0.0;
   return inside ? -c.distance : c.distance;
+}
+
+Eigen::Vector3d MeshIndex::outwardNormal(const ClosestPoint& c) const {
+  checkClosed("outwardNormal");
+  const Eigen::Vector3d n = pseudoNormal(c);
+  const double len = n.norm();
+  return len > 0.0 ? Eigen::Vector3d(n / len) : face_normals_[c.face];
 }
 
 }  // namespace cathnav::anatomy

@@ -1,5 +1,7 @@
 #include "cathnav/sim/plant.hpp"
 
+#include "cathnav/anatomy/mesh_io.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -64,7 +66,11 @@ CathLabPlant::CathLabPlant(PlantParams params, std::uint64_t seed)
   if (!(params_.catheter.tip_radius_mm >= 0.0)) throw std::invalid_argument("CathLabPlant: tip radius must be >= 0");
   T_tracker_base_rest_ = isometry(frameFromZX(params_.base.axis_z, params_.base.axis_x), params_.base.position_mm);
   R_tracker_chamber_ = frameFromXY(params_.chamber.axis_x, params_.chamber.axis_y);
-  chamber_ = std::make_unique<EllipsoidChamber>(params_.chamber.semi_axes_mm);
+  if (params_.chamber.mesh_file.empty()) {
+    chamber_ = std::make_unique<EllipsoidChamber>(params_.chamber.semi_axes_mm);
+  } else {
+    chamber_ = std::make_unique<MeshChamber>(anatomy::loadMesh(params_.chamber.mesh_file));
+  }
   for (const LandmarkParams& lp : params_.landmarks) {
     Landmark l;
     l.name = lp.name;

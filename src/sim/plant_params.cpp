@@ -1,5 +1,7 @@
 #include "cathnav/sim/plant_params.hpp"
 
+#include <filesystem>
+
 #include <cmath>
 #include <string>
 
@@ -129,6 +131,12 @@ PlantParams plantParamsFromToml(config::TomlReader& r) {
     fail(r, "chamber.axis_y", "must not be (nearly) parallel to chamber.axis_x");
   c.semi_axes_mm = vec3(r, "chamber.semi_axes_mm", 5.0, 150.0);
   c.vein_radius_mm = r.number("chamber.vein_radius_mm", 0.0, 30.0);
+  if (r.has("chamber.mesh_file")) {
+    const std::string f = r.string("chamber.mesh_file");
+    if (f.empty()) fail(r, "chamber.mesh_file", "must name a mesh file (or leave the key out for the ellipsoid)");
+    const std::filesystem::path fp(f);
+    c.mesh_file = fp.is_absolute() ? f : (std::filesystem::path(r.fileName()).parent_path() / fp).string();
+  }
 
   p.contact.stick_threshold_mm = r.number("contact.stick_threshold_mm", 0.0, 20.0);
   p.contact.friction_coefficient = r.number("contact.friction_coefficient", 0.0, 5.0);

@@ -151,6 +151,15 @@ class MeshIndex {
   /// is not closed.
   double signedDistance(const Eigen::Vector3d& p) const;
 
+  /// The unit outward normal at a closest point: the angle-weighted pseudo-normal of the feature
+  /// it lies on (a face's normal inside the face; averaged across edges and vertices, so it
+  /// turns smoothly round them — what a contact model pushing the tip back needs). Throws
+  /// MeshError if the mesh is not closed.
+  Eigen::Vector3d outwardNormal(const ClosestPoint& c) const;
+  /// Signed distance of p from its closest point c (as signedDistance(p), without searching
+  /// again). Throws MeshError if the mesh is not closed.
+  double signedDistance(const Eigen::Vector3d& p, const ClosestPoint& c) const;
+
  private:
   struct Node {
     Eigen::AlignedBox3d box;

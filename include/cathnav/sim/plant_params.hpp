@@ -90,6 +90,10 @@ struct ChamberParams {
   Eigen::Vector3d axis_y{0.0, 0.0, -1.0};       ///< chamber y (lateral), orthogonalised to x
   Eigen::Vector3d semi_axes_mm{22.5, 20.0, 17.5};
   double vein_radius_mm = 8.0;
+  /// A triangle mesh (STL, OBJ, PLY) of the wall in the chamber frame, mm, instead of the
+  /// ellipsoid (which then only sizes the scene); the path as resolved (relative paths are
+  /// relative to the plant file). Empty: the ellipsoid.
+  std::string mesh_file;
 };
 
 struct ContactParams {

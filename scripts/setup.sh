@@ -8,7 +8,7 @@ PACKAGES=(
   libopenigtlink-dev libassimp-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   qtbase5-dev libqt5charts5-dev
-  libspnav-dev libx11-dev
+  libspnav-dev libx11-dev libftdi1-dev
   clang libclang-rt-14-dev
   xvfb xauth
 )

@@ -22,6 +22,16 @@ else()
   message(STATUS "SpaceNavigator input: off (libspnav-dev not installed)")
 endif()
 
+# The Novint Falcon through libftdi1 (Debian's libftdi1-dev) when it is installed.
+pkg_check_modules(FTDI1 IMPORTED_TARGET libftdi1)
+if(FTDI1_FOUND)
+  target_link_libraries(cathnav_devices PRIVATE PkgConfig::FTDI1)
+  target_compile_definitions(cathnav_devices PRIVATE CATHNAV_HAVE_FTDI)
+  message(STATUS "Novint Falcon input: libftdi1 ${FTDI1_VERSION}")
+else()
+  message(STATUS "Novint Falcon input: off (libftdi1-dev not installed)")
+endif()
+
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(cathnav-cli ${_cli_srcs})
 target_link_libraries(cathnav-cli PRIVATE cathnav_app cathnav_igtl cathnav_warnings)

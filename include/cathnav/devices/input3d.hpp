@@ -5,8 +5,9 @@
 //     <spnav.h> is present and CMake defines CATHNAV_HAVE_SPNAV (it links libspnav/libX11);
 //     otherwise spaceNavigatorAvailable() is false and openSpaceNavigator() throws.
 //   - the simulator's 3-D input (see emulator_devices.hpp).
-//   - the Novint Falcon (libnifalcon, not packaged in Debian) belongs behind the same
-//     interface as a Position device (mm in its 10 cm workspace); see docs/devices.md.
+//   - NovintFalconInput (falcon.hpp): the Novint Falcon over libftdi1, a Position device (mm
+//     about its workspace centre), compiled when CMake defines CATHNAV_HAVE_FTDI; see
+//     docs/devices.md.
 #include <cstdint>
 #include <memory>
 #include <optional>

@@ -143,8 +143,9 @@ void PtyDeviceRunner::loop() {
       device_baud = device_.baud();
     }
     if (closed && pty_.isOpen()) {
-      pty_.close();  // the fault "close the line after T": the client sees the port vanish
+      // Published before the close: a client that sees the port vanish must also find it hung up.
       hung_up_ = true;
+      pty_.close();  // the fault "close the line after T": the client sees the port vanish
       pending.clear();
     }
     const bool open = pty_.isOpen();

@@ -9,7 +9,7 @@ file(GLOB _ui_hdrs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/cathnav/ui/*.
 add_library(cathnav_ui STATIC ${_ui_srcs} ${_ui_hdrs})
 set_target_properties(cathnav_ui PROPERTIES AUTOMOC ON POSITION_INDEPENDENT_CODE ON)
 target_include_directories(cathnav_ui PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(cathnav_ui PUBLIC cathnav_app cathnav_igtl Qt5::Widgets Qt5::Charts PRIVATE cathnav_warnings)
+target_link_libraries(cathnav_ui PUBLIC cathnav_app cathnav_igtl cathnav_anatomy Qt5::Widgets Qt5::Charts PRIVATE cathnav_warnings)
 cathnav_pch(cathnav_ui ${CATHNAV_PCH_CORE} <QtWidgets/QtWidgets> <QtCharts/QtCharts>)
 # Where the shipped configuration lives when no --config is given (CATHNAV_CONFIG_DIR overrides).
 target_compile_definitions(cathnav_ui PRIVATE CATHNAV_UI_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -6,8 +6,12 @@
 #include <QTextStream>
 
 #include <algorithm>
+#include <cstdio>
+#include <exception>
 
+#include "cathnav/anatomy/mesh_io.hpp"
 #include "cathnav/model/calibration.hpp"
+#include "cathnav/session/records.hpp"
 
 namespace cathnav::ui {
 
@@ -108,6 +112,135 @@ std::optional<double> Console::liveDistance_mm() const {
   const auto target = currentTarget_mm();
   if (!tip || !target) return std::nullopt;
   return (*target - *tip).norm();
+}
+
+// ---- anatomy mesh and registration ------------------------------------------------------------
+
+void Console::recordMeta(const std::string& key, const std::string& value) {
+  lab_.stack().record(session::MetaRecord{key, value});
+}
+
+bool Console::loadAnatomyMesh(const QString& path, QString* error) {
+  std::unique_ptr<anatomy::MeshIndex> index;
+  try {
+    // MeshIndex drops degenerate faces and throws if none are left; everything the loader and
+    // the index reject leaves the console's current mesh in place.
+    index = std::make_unique<anatomy::MeshIndex>(anatomy::loadMesh(path.toStdString()));
+  } catch (const std::exception& e) {
+    const QString why = QStringLiteral("cannot load the anatomy mesh %1: %2").arg(path, QString::fromStdString(e.what()));
+    if (error) *error = why;
+    emit operatorMessage(why);
+    return false;
+  }
+  mesh_index_ = std::move(index);
+  mesh_path_ = path;
+  // The pairs' mesh points and the registration belonged to the previous mesh's frame.
+  pairs_.clear();
+  const bool had_registration = registration_.has_value();
+  registration_.reset();
+  registered_index_.reset();
+  registration_fits_pairs_ = false;
+  recordMeta("anatomy.mesh_file", path.toStdString());
+  if (had_registration) {
+    // The session's meta keys hold one value each: empty them, so that the new mesh file is
+    // never read back together with the previous mesh's registration.
+    recordMeta("anatomy.registration_text", "");
+    recordMeta("anatomy.fre_mm", "");
+  }
+  emit operatorMessage(QStringLiteral("anatomy mesh %1 loaded: %2 faces, not registered yet")
+                           .arg(QString::fromStdString(mesh_index_->mesh().name))
+                           .arg(mesh_index_->mesh().faces.size()));
+  emit anatomyChanged();
+  return true;
+}
+
+bool Console::addRegistrationPair(const Eigen::Vector3d& mesh_point_mm, const Eigen::Vector3d& tracker_point_mm,
+                                  QString* error) {
+  if (!mesh_point_mm.allFinite() || !tracker_point_mm.allFinite()) {
+    if (error) *error = QStringLiteral("registration pair ignored: a coordinate is not a finite number");
+    return false;
+  }
+  pairs_.push_back({mesh_point_mm, tracker_point_mm});
+  registration_fits_pairs_ = false;
+  emit anatomyChanged();
+  return true;
+}
+
+bool Console::addRegistrationPairAtTip(const Eigen::Vector3d& mesh_point_mm, QString* error) {
+  const auto tip = currentTipForRegistration();
+  if (!tip) {
+    if (error) {
+      *error = playback_ ? QStringLiteral("no tip to pair with during playback: close the playback first")
+                         : QStringLiteral("no tracked tip: connect, and keep both shaft coils in the field");
+    }
+    return false;
+  }
+  return addRegistrationPair(mesh_point_mm, *tip, error);
+}
+
+void Console::removeRegistrationPair(std::size_t index) {
+  if (index >= pairs_.size()) return;
+  pairs_.erase(pairs_.begin() + static_cast<std::ptrdiff_t>(index));
+  registration_fits_pairs_ = false;
+  emit anatomyChanged();
+}
+
+void Console::clearRegistrationPairs() {
+  if (pairs_.empty()) return;
+  pairs_.clear();
+  registration_fits_pairs_ = false;
+  emit anatomyChanged();
+}
+
+std::optional<anatomy::RigidRegistration> Console::registerAnatomy(QString* error) {
+  auto fail = [&](const QString& why) -> std::optional<anatomy::RigidRegistration> {
+    const QString text = QStringLiteral("registration failed: %1").arg(why);
+    if (error) *error = text;
+    emit operatorMessage(text);
+    return std::nullopt;
+  };
+  if (!mesh_index_) return fail(QStringLiteral("no anatomy mesh is loaded"));
+  if (pairs_.size() < 3) {
+    return fail(QStringLiteral("%1 landmark pair(s) given, at least 3 not on one line are needed").arg(pairs_.size()));
+  }
+  std::vector<Eigen::Vector3d> moving, fixed;
+  moving.reserve(pairs_.size());
+  fixed.reserve(pairs_.size());
+  for (const auto& p : pairs_) {
+    moving.push_back(p.mesh_mm);
+    fixed.push_back(p.tracker_mm);
+  }
+  anatomy::RigidRegistration reg;
+  std::unique_ptr<anatomy::MeshIndex> registered;
+  try {
+    reg = anatomy::registerPairedPoints(moving, fixed);
+    registered = std::make_unique<anatomy::MeshIndex>(anatomy::transformed(mesh_index_->mesh(), reg.T_fixed_moving));
+  } catch (const std::exception& e) {
+    return fail(QString::fromStdString(e.what()));
+  }
+  registration_ = reg;
+  registered_index_ = std::move(registered);
+  registration_fits_pairs_ = true;
+  char fre[64];
+  std::snprintf(fre, sizeof fre, "%.17g", reg.fre_rms_mm);
+  recordMeta("anatomy.mesh_file", mesh_path_.toStdString());
+  recordMeta("anatomy.registration_text", anatomy::registrationText(reg));
+  recordMeta("anatomy.fre_mm", fre);
+  emit operatorMessage(QStringLiteral("anatomy registered from %1 landmarks: FRE %2 mm")
+                           .arg(pairs_.size())
+                           .arg(reg.fre_rms_mm, 0, 'f', 2));
+  emit anatomyChanged();
+  return registration_;
+}
+
+std::optional<double> Console::anatomyFre_mm() const {
+  if (!registration_) return std::nullopt;
+  return registration_->fre_rms_mm;
+}
+
+std::optional<Eigen::Vector3d> Console::currentTipForRegistration() const {
+  if (playback_) return std::nullopt;
+  return tip_mm();
 }
 
 // ---- operator ---------------------------------------------------------------------------------

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cathnav/ui/anatomy_panel.hpp"
 #include "cathnav/ui/cath_lab.hpp"
 #include "cathnav/ui/console.hpp"
 #include "cathnav/ui/demo_driver.hpp"
@@ -64,10 +65,13 @@ int main(int argc, char** argv) {
                                       QStringLiteral("file"));
   const QCommandLineOption igtl_opt(QStringLiteral("igtl"),
                                     QStringLiteral("run the OpenIGTLink server (docs/interop.md) whatever [igtl] enabled says"));
+  const QCommandLineOption mesh_opt(QStringLiteral("mesh"),
+                                    QStringLiteral("load a chamber mesh (STL, OBJ or PLY, mm) for landmark registration"),
+                                    QStringLiteral("file"));
   const QCommandLineOption no_record_opt(QStringLiteral("no-record"), QStringLiteral("do not record this session"));
   const QCommandLineOption fresh_opt(QStringLiteral("default-layout"), QStringLiteral("ignore the remembered window layout"));
   for (const auto* o : {&config_opt, &plant_opt, &hardware_opt, &aurora_opt, &vxm_opt, &encoder_opt, &direct_opt, &connect_opt, &demo_opt, &all_opt, &perf_opt, &perf_interval_opt,
-                        &run_for_opt, &shot_opt, &calib_opt, &engineer_opt, &tour_opt, &fresh_opt, &playback_opt, &record_opt, &no_record_opt, &igtl_opt})
+                        &run_for_opt, &shot_opt, &calib_opt, &engineer_opt, &tour_opt, &fresh_opt, &playback_opt, &record_opt, &no_record_opt, &igtl_opt, &mesh_opt})
     cli.addOption(*o);
   cli.process(app);
 
@@ -111,6 +115,10 @@ int main(int argc, char** argv) {
   if (cli.isSet(demo_opt)) demo.start();
   else if (cli.isSet(connect_opt)) console.connectLab();
   if (cli.isSet(calib_opt)) window.openCalibrationWizard();
+  if (cli.isSet(mesh_opt) && !window.anatomyPanel()->loadMeshFile(cli.value(mesh_opt))) {
+    // A bad file is said on stderr and in the anatomy panel; the console runs without a mesh.
+    std::fprintf(stderr, "cathnav: %s\n", qPrintable(window.anatomyPanel()->statusText()));
+  }
   if (cli.isSet(playback_opt)) {
     // A bad file is said in the status bar and on stderr; the console stays live.
     if (window.openPlaybackFile(cli.value(playback_opt))) console.playbackPlay();

@@ -24,6 +24,7 @@
 
 #include <initializer_list>
 
+#include "cathnav/ui/anatomy_panel.hpp"
 #include "cathnav/ui/calibration_wizard.hpp"
 #include "cathnav/ui/console.hpp"
 #include "cathnav/ui/fault_advice.hpp"
@@ -126,18 +127,21 @@ MainWindow::MainWindow(Console& console, QWidget* parent) : QMainWindow(parent),
   robot_ = new RobotPanel(console_);
   scenarios_ = new ScenarioPanel(console_);
   plots_ = new PlotsPanel(console_);
+  anatomy_ = new AnatomyPanel(console_);
   addPanel(tracking_, tr("Tracking"), QStringLiteral("dockTracking"), Qt::LeftDockWidgetArea);
   addPanel(navigation_, tr("Navigation"), QStringLiteral("dockNavigation"), Qt::RightDockWidgetArea);
   addPanel(input_, tr("3D input"), QStringLiteral("dock3dInput"), Qt::RightDockWidgetArea);
   addPanel(robot_, tr("Robot"), QStringLiteral("dockRobot"), Qt::LeftDockWidgetArea);
   addPanel(scenarios_, tr("Scenarios"), QStringLiteral("dockScenarios"), Qt::LeftDockWidgetArea);
   addPanel(plots_, tr("Plots"), QStringLiteral("dockPlots"), Qt::BottomDockWidgetArea);
+  addPanel(anatomy_, tr("Anatomy"), QStringLiteral("dockAnatomy"), Qt::RightDockWidgetArea);
   // The side columns take the full height (their tables and forms need it); the plots sit under
   // the 3D view instead of across the whole window.
   setCorner(Qt::BottomLeftCorner, Qt::LeftDockWidgetArea);
   setCorner(Qt::BottomRightCorner, Qt::RightDockWidgetArea);
   tabifyDockWidget(docks_[3], docks_[4]);  // robot | scenarios
   tabifyDockWidget(docks_[1], docks_[2]);  // navigation | 3D input
+  tabifyDockWidget(docks_[2], docks_[6]);  // navigation | 3D input | anatomy
   docks_[3]->raise();
   docks_[1]->raise();
 
@@ -151,6 +155,7 @@ MainWindow::MainWindow(Console& console, QWidget* parent) : QMainWindow(parent),
   connect(&console_, &Console::snapshotUpdated, this, &MainWindow::onSnapshot);
   connect(&console_, &Console::perfUpdated, this, &MainWindow::onPerf);
   connect(&console_, &Console::targetChanged, view_, qOverload<>(&QWidget::update));
+  connect(view_, &View3D::anatomyPicked, anatomy_, &AnatomyPanel::onAnatomyPicked);
   connect(view_, &View3D::targetPicked, this,
           [this](const Eigen::Vector3d& p) { console_.setManualTarget(p, TargetChoice::Clicked); });
 
@@ -363,6 +368,8 @@ void MainWindow::showAllPanels() {
   splitDockWidget(docks_[3], docks_[4], Qt::Vertical);
   addDockWidget(Qt::RightDockWidgetArea, docks_[1]);
   splitDockWidget(docks_[1], docks_[2], Qt::Vertical);
+  tabifyDockWidget(docks_[2], docks_[6]);  // the anatomy panel shares the 3D input's place
+  docks_[2]->raise();
   addDockWidget(Qt::BottomDockWidgetArea, docks_[5]);
   applyDefaultSizes();
   if (isVisible()) QTimer::singleShot(0, this, [this] { applyDefaultSizes(); });

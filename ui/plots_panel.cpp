@@ -213,12 +213,24 @@ void PlotsPanel::onSnapshot(const app::AppSnapshot& s) {
 }
 
 void PlotsPanel::refresh() {
-  for (int c = 0; c < kCurveCount; ++c) {
-    if (!series_[c]) continue;
-    QVector<QPointF> v(data_[c].begin(), data_[c].end());
-    series_[c]->replace(v);
-  }
   const double t = console_.elapsed_s();
+  // A time plot that follows the data shows only the window: handing the chart the history
+  // kept beyond it (twice the window) only costs it painting time. A zoomed plot gets all of it,
+  // since the operator may be looking at the past.
+  const double window_start = std::max(t, window_s_) - window_s_;
+  for (const auto& p : plots_) {
+    const bool whole = p.by_iteration || p.chart->isZoomed();
+    for (Curve c : p.curves) {
+      if (!series_[c]) continue;
+      const auto& d = data_[c];
+      auto first = d.begin();
+      if (!whole) {
+        first = std::lower_bound(d.begin(), d.end(), window_start, [](const QPointF& q, double x) { return q.x() < x; });
+        if (first != d.begin()) --first;  // one point before, so the line enters at the left edge
+      }
+      series_[c]->replace(QVector<QPointF>(first, d.end()));
+    }
+  }
   for (auto& p : plots_) {
     if (p.chart->isZoomed()) continue;  // the operator is looking at a detail: leave it alone
     double xmin = 0, xmax = 1, ymin = 0, ymax = 0;

@@ -8,6 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "cathnav/anatomy/triangle_mesh.hpp"
 
 #include "cathnav/model/kinematics.hpp"
 #include "cathnav/ui/console.hpp"
@@ -23,6 +26,8 @@ const QColor kShaft(235, 235, 235);
 const QColor kTipSegment(255, 200, 60);
 const QColor kTarget(255, 70, 70);
 const QColor kPath(255, 220, 90);
+// The registered anatomy: translucent so that the catheter inside the chamber stays visible.
+constexpr int kAnatomyAlpha = 90;
 const std::array<QColor, 3> kCoil{QColor(70, 210, 230), QColor(90, 230, 110), QColor(230, 100, 230)};
 
 Eigen::Matrix3d rotationOf(const model::SensorPose& p) { return p.orientation.toRotationMatrix(); }
@@ -40,6 +45,17 @@ View3D::View3D(Console& console, QWidget* parent) : QWidget(parent), console_(co
   camera_.setViewport(width(), height());
   recenter();
   setNamedView(NamedView::Anterior);
+  had_registered_mesh_ = console_.registeredMeshIndex() != nullptr;
+  connect(&console_, &Console::anatomyChanged, this, &View3D::onAnatomyChanged);
+}
+
+void View3D::onAnatomyChanged() {
+  const bool registered = console_.registeredMeshIndex() != nullptr;
+  // Frame the anatomy once when it first appears in the tracker frame; later registrations
+  // (a landmark more) keep the operator's view.
+  if (registered && !had_registered_mesh_) recenter();
+  had_registered_mesh_ = registered;
+  update();
 }
 
 Eigen::Vector3d View3D::sceneCentre() const {
@@ -49,6 +65,15 @@ Eigen::Vector3d View3D::sceneCentre() const {
 }
 
 void View3D::recenter() {
+  if (const anatomy::MeshIndex* mesh = console_.registeredMeshIndex()) {
+    // The registered anatomy is what the operator navigates in: frame its bounding box.
+    const anatomy::MeshBounds& b = mesh->bounds();
+    camera_.setTarget(0.5 * (b.min + b.max));
+    const double radius = std::max(5.0, 0.5 * (b.max - b.min).norm());
+    camera_.setDistance(radius / std::tan(0.5 * 0.7) * 1.15);  // the camera's 0.7 rad field of view
+    update();
+    return;
+  }
   // Frame the chamber and the catheter's base together when both are known.
   Eigen::Vector3d centre = sceneCentre();
   double radius = chamber_ ? chamber_->semi_axes_mm.maxCoeff() : 40.0;
@@ -103,7 +128,32 @@ void View3D::onSnapshot(const app::AppSnapshot& s) {
   update();
 }
 
-Eigen::Vector3d View3D::pickPoint(int x_px, int y_px) const { return camera_.unproject(x_px, y_px, camera_.target()); }
+Eigen::Vector3d View3D::pickPoint(int x_px, int y_px) const {
+  if (const auto hit = pickOnAnatomy(x_px, y_px)) return *hit;
+  return camera_.unproject(x_px, y_px, camera_.target());
+}
+
+std::optional<Eigen::Vector3d> View3D::pickOnAnatomy(int x_px, int y_px) const {
+  const anatomy::MeshIndex* mesh = console_.registeredMeshIndex();
+  if (!mesh) return std::nullopt;
+  // The camera ray through the pixel: from the eye through the pixel's point on the plane
+  // through the view centre (never the eye itself, so the direction is not zero).
+  const Eigen::Vector3d eye = camera_.eye();
+  const Eigen::Vector3d direction = camera_.unproject(x_px, y_px, camera_.target()) - eye;
+  if (!direction.allFinite() || direction.norm() < 1e-9) return std::nullopt;
+  const auto hit = mesh->raycast(eye, direction);
+  if (!hit) return std::nullopt;
+  return hit->point;
+}
+
+void View3D::pickAt(int x_px, int y_px) {
+  if (const auto hit = pickOnAnatomy(x_px, y_px)) {
+    emit anatomyPicked(*hit);
+    emit targetPicked(*hit);
+    return;
+  }
+  emit targetPicked(camera_.unproject(x_px, y_px, camera_.target()));
+}
 
 void View3D::resizeEvent(QResizeEvent* e) {
   QWidget::resizeEvent(e);
@@ -161,6 +211,50 @@ void View3D::paintEvent(QPaintEvent*) {
   if (show_envelope_) {
     p.setPen(QPen(kEnvelope, 1.0));
     for (const auto& line : envelope_) drawPolyline(line);
+  }
+
+  // The registered anatomy, under the catheter: flat-shaded translucent faces, far ones first
+  // (painter's algorithm), shaded by how squarely each face looks at the camera.
+  anatomy_faces_drawn_ = 0;
+  if (const anatomy::MeshIndex* index = console_.registeredMeshIndex()) {
+    const anatomy::TriangleMesh& mesh = index->mesh();
+    const std::size_t n_faces = mesh.faces.size();
+    const std::size_t stride = (n_faces + kMaxAnatomyFacesDrawn - 1) / kMaxAnatomyFacesDrawn;
+    const Eigen::Vector3d forward = camera_.basis().col(2);
+    struct DrawnFace {
+      double depth;
+      QPointF corners[3];
+      int shade;
+    };
+    std::vector<DrawnFace> drawn;
+    drawn.reserve(n_faces / std::max<std::size_t>(1, stride) + 1);
+    for (std::size_t f = 0; f < n_faces; f += std::max<std::size_t>(1, stride)) {
+      DrawnFace d{0.0, {}, 0};
+      bool visible = true;
+      for (int k = 0; k < 3 && visible; ++k) {
+        const auto sp = camera_.project(mesh.vertices[mesh.faces[f][static_cast<std::size_t>(k)]]);
+        if (!sp) {
+          visible = false;
+          break;
+        }
+        d.corners[k] = QPointF(sp->x_px, sp->y_px);
+        d.depth += sp->depth_mm;
+      }
+      if (!visible) continue;
+      const double facing = std::abs(anatomy::faceNormal(mesh, f).dot(forward));
+      d.shade = static_cast<int>(70.0 + 150.0 * facing);
+      drawn.push_back(d);
+    }
+    std::sort(drawn.begin(), drawn.end(), [](const DrawnFace& a, const DrawnFace& b) { return a.depth > b.depth; });
+    p.setRenderHint(QPainter::Antialiasing, false);
+    p.setPen(Qt::NoPen);
+    for (const auto& d : drawn) {
+      p.setBrush(QColor(d.shade, d.shade * 55 / 100, d.shade * 50 / 100, kAnatomyAlpha));
+      p.drawPolygon(d.corners, 3);
+    }
+    p.setBrush(Qt::NoBrush);
+    p.setRenderHint(QPainter::Antialiasing, true);
+    anatomy_faces_drawn_ = drawn.size();
   }
 
   const auto target = console_.currentTarget_mm();
@@ -241,6 +335,11 @@ void View3D::paintEvent(QPaintEvent*) {
     p.setPen(QColor(255, 180, 80));
     p.drawText(rect(), Qt::AlignCenter, have_snap_ ? tr("shaft coils not tracked: no catheter shape") : tr("not connected"));
   }
+  if (console_.hasAnatomyMesh() && !console_.registeredMeshIndex()) {
+    p.setPen(QColor(230, 170, 170));
+    p.drawText(rect().adjusted(90, 0, -90, -40), Qt::AlignHCenter | Qt::AlignBottom | Qt::TextWordWrap,
+               tr("anatomy mesh loaded, not registered yet (Anatomy panel)"));
+  }
   p.end();
   console_.notifyViewRendered();
 }
@@ -249,7 +348,7 @@ void View3D::mousePressEvent(QMouseEvent* e) {
   setFocus(Qt::MouseFocusReason);
   last_mouse_ = e->pos();
   if (e->button() == Qt::LeftButton && (e->modifiers() & Qt::ShiftModifier)) {
-    emit targetPicked(pickPoint(e->pos().x(), e->pos().y()));
+    pickAt(e->pos().x(), e->pos().y());
     drag_button_ = Qt::NoButton;
     return;
   }
@@ -273,7 +372,7 @@ void View3D::mouseMoveEvent(QMouseEvent* e) {
 void View3D::mouseReleaseEvent(QMouseEvent*) { drag_button_ = Qt::NoButton; }
 
 void View3D::mouseDoubleClickEvent(QMouseEvent* e) {
-  if (e->button() == Qt::LeftButton) emit targetPicked(pickPoint(e->pos().x(), e->pos().y()));
+  if (e->button() == Qt::LeftButton) pickAt(e->pos().x(), e->pos().y());
 }
 
 void View3D::wheelEvent(QWheelEvent* e) {

@@ -17,13 +17,16 @@
 #include "cathnav/ui/console.hpp"
 #include "cathnav/ui/main_window.hpp"
 #include "cathnav/ui/navigation_panel.hpp"
+#include "ui_test_support.hpp"
 
 namespace cathnav::ui {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::sourceConfig;
+using testing::fileText;
+using testing::TempDir;
 
-std::string sourceConfig(const std::string& rel) { return (fs::path(CATHNAV_SOURCE_DIR) / "config" / rel).string(); }
 
 class ConsoleNetwork : public ::testing::Test {
  protected:

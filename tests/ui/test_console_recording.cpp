@@ -17,32 +17,18 @@
 #include "cathnav/ui/cath_lab.hpp"
 #include "cathnav/ui/console.hpp"
 #include "cathnav/ui/main_window.hpp"
+#include "ui_test_support.hpp"
 
 namespace cathnav::ui {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::sourceConfig;
+using testing::fileText;
+using testing::TempDir;
 
-std::string sourceConfig(const std::string& rel) { return (fs::path(CATHNAV_SOURCE_DIR) / "config" / rel).string(); }
 
-std::string fileText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
-struct TempDir {
-  TempDir() {
-    char name[] = "/tmp/cathnav-rec-XXXXXX";
-    path = ::mkdtemp(name);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  fs::path path;
-};
 
 TEST(ConsoleRecording, AConsoleSessionIsRecordedWithFramesControlCyclesActionsAndTheConfigInForce) {
   QSettings().clear();

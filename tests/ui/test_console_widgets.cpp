@@ -35,13 +35,16 @@
 #include "cathnav/ui/scenario_panel.hpp"
 #include "cathnav/ui/tracking_panel.hpp"
 #include "cathnav/ui/view3d.hpp"
+#include "ui_test_support.hpp"
 
 namespace cathnav::ui {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::sourceConfig;
+using testing::fileText;
+using testing::TempDir;
 
-std::string sourceConfig(const std::string& rel) { return (fs::path(CATHNAV_SOURCE_DIR) / "config" / rel).string(); }
 
 /// The console on the lighter simulated cath lab (the app layer's devices straight on the plant):
 /// quick to start and with a reconnectable Aurora line. The test at the end runs the console on

@@ -39,6 +39,7 @@
 #include "cathnav/ui/scenario_panel.hpp"
 #include "cathnav/ui/session_playback.hpp"
 #include "cathnav/ui/ui_style.hpp"
+#include "ui_test_support.hpp"
 
 namespace cathnav::ui {
 namespace {
@@ -347,7 +348,7 @@ TEST(PlaybackTime, TextIsRelativeToTheSessionStart) { EXPECT_EQ(playbackTimeText
 
 // ---- the console in playback ------------------------------------------------------------------
 
-std::string sourceConfig(const std::string& rel) { return (fs::path(CATHNAV_SOURCE_DIR) / "config" / rel).string(); }
+using testing::sourceConfig;
 
 class ConsoleInPlayback : public RecordedSession {
  protected:
@@ -507,12 +508,7 @@ TEST_F(ConsoleInPlayback, ABadFileIsAMessageAndTheConsoleStaysLive) {
 
 // ---- the session's own configuration ------------------------------------------------------
 
-std::string shippedConfigText() {
-  std::ifstream in(sourceConfig("cathnav.toml"));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string shippedConfigText() { return testing::fileText(sourceConfig("cathnav.toml")); }
 
 TEST(SessionPlaybackConfig, ASessionWithoutAConfigurationSaysSoAndHasNone) {
   const std::string path = recordSession();

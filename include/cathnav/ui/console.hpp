@@ -14,12 +14,18 @@
 #include <QString>
 #include <QTimer>
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "cathnav/anatomy/registration.hpp"
+#include "cathnav/anatomy/triangle_mesh.hpp"
 
 #include "cathnav/app/control_status.hpp"
 #include "cathnav/app/navigation_core.hpp"
@@ -32,6 +38,13 @@ namespace cathnav::ui {
 
 /// Where the automatic-mode target comes from (navigation panel, 3D view).
 enum class TargetChoice { ReferenceSensor, Typed, Clicked };
+
+/// One landmark of the anatomy registration: a point on the mesh in its own (image) frame and
+/// the same anatomical point touched with the tracked tip, in the tracker frame (mm).
+struct RegistrationPair {
+  Eigen::Vector3d mesh_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tracker_mm = Eigen::Vector3d::Zero();
+};
 
 class Console : public QObject {
   Q_OBJECT
@@ -95,6 +108,47 @@ class Console : public QObject {
   /// |target − tip| of the newest frame (fig 5.5's distance), nullopt when either is unknown.
   std::optional<double> liveDistance_mm() const;
 
+  // ---- anatomy mesh and its registration to the tracker (issue 8) -------------------------
+  // The mesh stays in its own frame (the segmentation's image frame, as 3D Slicer exported it);
+  // a paired-point registration maps it into the tracker frame, and the 3D view draws and picks
+  // on that transformed copy. Every failure is returned as text and leaves the state as it was.
+  /// Reads an STL, OBJ or PLY file (anatomy::loadMesh) and indexes it. A new mesh drops the
+  /// pairs and the registration of the previous one (their mesh points were in its frame).
+  /// Records "anatomy.mesh_file" into the live session (and empties the registration keys
+  /// when a previous registration is dropped).
+  bool loadAnatomyMesh(const QString& path, QString* error = nullptr);
+  bool hasAnatomyMesh() const { return mesh_index_ != nullptr; }
+  /// The loaded mesh in its own frame (as indexed: degenerate faces removed); nullptr without one.
+  const anatomy::TriangleMesh* anatomyMesh() const { return mesh_index_ ? &mesh_index_->mesh() : nullptr; }
+  const anatomy::MeshIndex* anatomyMeshIndex() const { return mesh_index_.get(); }
+  const QString& anatomyMeshPath() const { return mesh_path_; }
+
+  /// Adds a landmark pair (mesh frame, tracker frame). False with a reason for a non-finite point.
+  bool addRegistrationPair(const Eigen::Vector3d& mesh_point_mm, const Eigen::Vector3d& tracker_point_mm,
+                           QString* error = nullptr);
+  /// Pairs `mesh_point_mm` with the tip where it is now (currentTipForRegistration()).
+  bool addRegistrationPairAtTip(const Eigen::Vector3d& mesh_point_mm, QString* error = nullptr);
+  void removeRegistrationPair(std::size_t index);
+  void clearRegistrationPairs();
+  const std::vector<RegistrationPair>& registrationPairs() const { return pairs_; }
+  /// Fits T_tracker_mesh to the pairs (anatomy::registerPairedPoints, moving = mesh points,
+  /// fixed = tracker points). Needs a mesh and at least 3 non-collinear pairs. On success the
+  /// mesh is moved into the tracker frame and re-indexed, and the registration is recorded into
+  /// the live session ("anatomy.registration_text", "anatomy.fre_mm").
+  std::optional<anatomy::RigidRegistration> registerAnatomy(QString* error = nullptr);
+  const std::optional<anatomy::RigidRegistration>& anatomyRegistration() const { return registration_; }
+  /// True while the pairs are the ones the registration was fitted to (its residuals_mm are
+  /// theirs, in order); a pair added or removed since makes it false until the next register.
+  bool registrationFitsPairs() const { return registration_ && registration_fits_pairs_; }
+  /// The fiducial registration error of the current registration (mm).
+  std::optional<double> anatomyFre_mm() const;
+  /// The registered mesh in the tracker frame and its index; nullptr before a registration.
+  const anatomy::TriangleMesh* registeredMesh() const { return registered_index_ ? &registered_index_->mesh() : nullptr; }
+  const anatomy::MeshIndex* registeredMeshIndex() const { return registered_index_.get(); }
+  /// The tracked tip O6 to pair with a mesh landmark: tip_mm() of the live console; nullopt
+  /// during playback (a recorded tip is not where the catheter touches now) or when not tracked.
+  std::optional<Eigen::Vector3d> currentTipForRegistration() const;
+
   /// Views call this after each repaint, plots after each refresh (render-rate counters).
   void notifyViewRendered();
   void notifyPlotsRefreshed();
@@ -145,6 +199,8 @@ class Console : public QObject {
   void playbackPositionChanged(double position_s);
   /// The playback jumped back in time: time-series views start again from here.
   void playbackRewound();
+  /// The anatomy mesh, its pairs or its registration changed.
+  void anatomyChanged();
 
  private:
   double now_s() const;
@@ -153,6 +209,8 @@ class Console : public QObject {
   /// Publishes the snapshot at the transport's position (when the frame changed, the display
   /// period passed, or `force`).
   void publishPlayback(bool force);
+  /// A metadata key into the live session (the stack's sink; nothing when not recording).
+  void recordMeta(const std::string& key, const std::string& value);
 
   CathLab& lab_;
   QTimer timer_;
@@ -184,6 +242,13 @@ class Console : public QObject {
   double playback_last_position_s_ = 0.0;
   double playback_last_emit_s_ = -1.0;
   bool playback_last_playing_ = false;
+
+  std::unique_ptr<anatomy::MeshIndex> mesh_index_;        // mesh frame
+  QString mesh_path_;
+  std::vector<RegistrationPair> pairs_;
+  std::optional<anatomy::RigidRegistration> registration_;
+  std::unique_ptr<anatomy::MeshIndex> registered_index_;  // tracker frame
+  bool registration_fits_pairs_ = false;
 
   QFile perf_file_;
   double perf_log_interval_s_ = 10.0;

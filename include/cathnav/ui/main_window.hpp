@@ -21,6 +21,7 @@ class QShortcut;
 
 namespace cathnav::ui {
 
+class AnatomyPanel;
 class CalibrationWizard;
 class Console;
 class InputPanel;
@@ -45,6 +46,7 @@ class MainWindow : public QMainWindow {
   RobotPanel* robotPanel() const { return robot_; }
   ScenarioPanel* scenarioPanel() const { return scenarios_; }
   PlotsPanel* plotsPanel() const { return plots_; }
+  AnatomyPanel* anatomyPanel() const { return anatomy_; }
   View3D* view3d() const { return view_; }
   PlaybackBar* playbackBar() const { return playback_bar_; }
   QPushButton* stopButton() const { return stop_; }
@@ -98,6 +100,7 @@ class MainWindow : public QMainWindow {
   RobotPanel* robot_ = nullptr;
   ScenarioPanel* scenarios_ = nullptr;
   PlotsPanel* plots_ = nullptr;
+  AnatomyPanel* anatomy_ = nullptr;
   View3D* view_ = nullptr;
   QPushButton* stop_ = nullptr;
   QShortcut* stop_shortcut_ = nullptr;

@@ -7,10 +7,12 @@
 // widget tests and the screenshots use the very same code path; see docs/user-guide.md).
 //
 // Mouse: left-drag orbits, right- or middle-drag pans, the wheel zooms, Shift+click (or a
-// double click) picks a target on the plane through the view centre. Keys: arrows orbit,
+// double click) picks a target: on the registered anatomy mesh where the click's ray meets it,
+// else on the plane through the view centre. Keys: arrows orbit,
 // + / − zoom, A / L / S the named views anterior, lateral, superior, Home re-centres.
 #include <QWidget>
 
+#include <cstddef>
 #include <optional>
 
 #include <Eigen/Core>
@@ -34,8 +36,17 @@ class View3D : public QWidget {
   const std::optional<CatheterShape>& catheter() const { return shape_; }
   bool showEnvelope() const { return show_envelope_; }
   bool showChamber() const { return show_chamber_; }
-  /// The tracker point a click at the widget pixel would pick.
+  /// The tracker point a click at the widget pixel picks: the anatomy hit (pickOnAnatomy) when
+  /// the ray meets the registered mesh, else the point on the plane through the view centre.
   Eigen::Vector3d pickPoint(int x_px, int y_px) const;
+  /// The nearest point where the camera ray through the pixel meets the registered anatomy mesh
+  /// (tracker frame, mm); nullopt without a registered mesh or when the ray misses it.
+  std::optional<Eigen::Vector3d> pickOnAnatomy(int x_px, int y_px) const;
+  /// Faces of the registered mesh drawn at the last paint (every k-th face of a big mesh).
+  std::size_t anatomyFacesDrawn() const { return anatomy_faces_drawn_; }
+  /// The most faces painted per frame: a bigger mesh is drawn with a stride over its faces,
+  /// which keeps a repaint within a few milliseconds (the view repaints at the tracker's rate).
+  static constexpr std::size_t kMaxAnatomyFacesDrawn = 20000;
   QSize sizeHint() const override { return {640, 520}; }
   QSize minimumSizeHint() const override { return {240, 200}; }
 
@@ -45,10 +56,16 @@ class View3D : public QWidget {
   void setShowEnvelope(bool on);
   void setShowChamber(bool on);
   void onSnapshot(const cathnav::app::AppSnapshot& s);
+  /// The console's anatomy changed (connected to Console::anatomyChanged): repaints, and frames
+  /// the registered mesh when it has just appeared.
+  void onAnatomyChanged();
 
  signals:
   /// The operator picked a target with Shift+click or a double click (tracker frame, mm).
   void targetPicked(const Eigen::Vector3d& target_mm);
+  /// A Shift+click or double click hit the registered anatomy mesh (tracker frame, mm); sent
+  /// before targetPicked, so that the anatomy panel can offer the point as a landmark.
+  void anatomyPicked(const Eigen::Vector3d& point_tracker_mm);
 
  protected:
   void paintEvent(QPaintEvent* e) override;
@@ -62,6 +79,8 @@ class View3D : public QWidget {
 
  private:
   Eigen::Vector3d sceneCentre() const;
+  /// Emits the pick signals for a Shift+click or double click at the pixel.
+  void pickAt(int x_px, int y_px);
 
   Console& console_;
   OrbitCamera camera_;
@@ -75,6 +94,8 @@ class View3D : public QWidget {
   bool centred_ = false;
   bool show_envelope_ = true;
   bool show_chamber_ = true;
+  bool had_registered_mesh_ = false;
+  std::size_t anatomy_faces_drawn_ = 0;
   QString view_name_ = QStringLiteral("free");
   QPoint last_mouse_;
   Qt::MouseButton drag_button_ = Qt::NoButton;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
+#include <string>
 
 #include "cathnav/common/clock.hpp"
 
@@ -29,8 +31,14 @@ namespace {
 class SpaceNavigatorInput final : public Input3dDevice {
  public:
   explicit SpaceNavigatorInput(const Clock& clock) : clock_(clock) {
+    // libspnav 1.0 connects to spacenavd's socket at this fixed path. Looking first spares the
+    // library's failing open, which leaks its connection record (found by LeakSanitizer).
+    if (!std::filesystem::exists(kSpacenavdSocket)) {
+      throw std::runtime_error(std::string("SpaceNavigator: spacenavd is not running (no ") + kSpacenavdSocket + ")");
+    }
     if (spnav_open() == -1) throw std::runtime_error("SpaceNavigator: no spacenavd answered (is the daemon running?)");
   }
+  static constexpr const char* kSpacenavdSocket = "/var/run/spnav.sock";
   ~SpaceNavigatorInput() override { spnav_close(); }
   std::string name() const override { return "SpaceNavigator (libspnav)"; }
   Input3dKind kind() const override { return Input3dKind::Rate; }

@@ -270,6 +270,36 @@ class CycleAverage {
   double sum_ = 0.0;
 };
 
+/// Mean over the last period of a vector signal, and the mean distance of the samples from that
+/// mean (what a constant correction cannot remove).
+class CycleVectorAverage {
+ public:
+  explicit CycleVectorAverage(double period_s) : period_s_(period_s) {}
+  void add(double t, const Eigen::Vector3d& v) {
+    if (!v.allFinite()) return;
+    samples_.emplace_back(t, v);
+    while (!samples_.empty() && samples_.front().first < t - period_s_) samples_.pop_front();
+  }
+  Eigen::Vector3d mean() const {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& s : samples_) m += s.second;
+    return samples_.empty() ? Eigen::Vector3d::Constant(kNaN) : Eigen::Vector3d(m / static_cast<double>(samples_.size()));
+  }
+  double offset() const { return mean().norm(); }
+  double spread() const {
+    if (samples_.empty()) return kNaN;
+    const Eigen::Vector3d m = mean();
+    double sum = 0.0;
+    for (const auto& s : samples_) sum += (s.second - m).norm();
+    return sum / static_cast<double>(samples_.size());
+  }
+  void clear() { samples_.clear(); }
+
+ private:
+  double period_s_;
+  std::deque<std::pair<double, Eigen::Vector3d>> samples_;
+};
+
 /// Lower bound of the time to target: the slowest axis at its maximum speed, straight to the
 /// plant's true joint solution (no ramps, no dead zone, no backlash, no serial time).
 double lowerBound_s(const sim::CathLabPlant& plant, const config::AppConfig& cfg, const Eigen::Vector3d& target,
@@ -387,6 +417,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
   std::string target_name;
   bool on_wall = true;
   CycleAverage truth_avg(heart_T), tracker_avg(heart_T);
+  CycleVectorAverage truth_vec(heart_T);
   double last_truth = kNaN, last_tracker = kNaN;
   control::NavState traced_state = control::NavState::Idle;
   auto cycle = [&] {
@@ -426,6 +457,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
                                            : lab.plant().landmarkWallPoint(target_name, t);
       last_truth = (tr.o6_mm - goal).norm();
       truth_avg.add(t, last_truth);
+      truth_vec.add(t, tr.o6_mm - goal);
       const auto& s1 = f.coil(control::TrackedCoil::Base);
       const auto& s2 = f.coil(control::TrackedCoil::Tip);
       const auto& s3 = f.coil(control::TrackedCoil::Reference);
@@ -461,6 +493,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     on_wall = spec.on_wall;
     truth_avg.clear();
     tracker_avg.clear();
+    truth_vec.clear();
     runFor(heart_T);
     r.initial_distance_mm = truth_avg.value();
     r.initial_distance_tracker_mm = tracker_avg.value();
@@ -510,6 +543,8 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     }
     r.final_distance_mm = truth_avg.value();
     r.final_distance_tracker_mm = tracker_avg.value();
+    r.final_offset_mm = truth_vec.offset();
+    r.motion_floor_mm = truth_vec.spread();
     r.max_wall_push_mm = lab.maxWallPush_mm();
     r.limit_violations = lab.limitViolations();
     r.moves = static_cast<int>(nav.status().moves_issued - moves0);
@@ -546,7 +581,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
 NavControllerSummary summarize(control::ControllerKind kind, const std::vector<NavTrial>& trials) {
   NavControllerSummary s;
   s.controller = kind;
-  std::vector<double> fin, dur, ini, fin_t, ini_t, ratio;
+  std::vector<double> fin, dur, ini, fin_t, ini_t, ratio, offset, motion;
   for (const auto& r : trials) {
     if (r.controller != kind) continue;
     ++s.trials;
@@ -557,6 +592,8 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
     ini.push_back(r.initial_distance_mm);
     fin_t.push_back(r.final_distance_tracker_mm);
     ini_t.push_back(r.initial_distance_tracker_mm);
+    offset.push_back(r.final_offset_mm);
+    motion.push_back(r.motion_floor_mm);
     s.limit_violations += r.limit_violations;
     s.max_wall_push_mm = std::max(s.max_wall_push_mm, r.max_wall_push_mm);
     if (std::isfinite(r.lower_bound_s) && r.lower_bound_s > 0.0) ratio.push_back(r.duration_s / r.lower_bound_s);
@@ -566,6 +603,8 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
   s.initial_distance_mm = figuresOf(ini);
   s.final_distance_tracker_mm = figuresOf(fin_t);
   s.initial_distance_tracker_mm = figuresOf(ini_t);
+  s.final_offset_mm = figuresOf(offset);
+  s.motion_floor_mm = figuresOf(motion);
   s.duration_over_bound_median = ratio.empty() ? kNaN : model::stats::median(ratio);
   std::vector<std::string> names;
   for (const auto& r : trials) {

@@ -47,7 +47,8 @@ void printTrialLine(std::ostream& os, const app::NavTrial& r) {
   os << std::left << std::setw(9) << control::controllerKindName(r.controller) << std::right << " trial "
      << std::setw(3) << r.index << "  " << std::left << std::setw(18) << r.target << std::right << std::setw(8)
      << r.outcome << "  initial " << std::setw(6) << num(r.initial_distance_mm, 1) << " mm  final " << std::setw(5)
-     << num(r.final_distance_mm) << " mm (tracker " << std::setw(5) << num(r.final_distance_tracker_mm) << ")  "
+     << num(r.final_distance_mm) << " mm (tracker " << std::setw(5) << num(r.final_distance_tracker_mm) << "; offset "
+     << num(r.final_offset_mm) << ", motion " << num(r.motion_floor_mm) << ")  "
      << std::setw(6) << num(r.duration_s, 1) << " s  bound " << num(r.lower_bound_s, 2) << " s  push "
      << num(r.max_wall_push_mm) << " mm  " << (r.success ? "success" : "FAIL") << '\n';
 }
@@ -76,6 +77,8 @@ void printNavigationReport(std::ostream& os, const app::NavBenchReport& rep) {
     os << "  final distance mm: mean " << num(s.final_distance_mm.mean) << "  sd " << num(s.final_distance_mm.sd)
        << "  median " << num(s.final_distance_mm.median) << "  p95 " << num(s.final_distance_mm.p95)
        << "   (tracker median " << num(s.final_distance_tracker_mm.median) << ")\n";
+    os << "    of which, medians: static offset " << num(s.final_offset_mm.median) << ", heart/breathing motion of tip vs target "
+       << num(s.motion_floor_mm.median) << " (the distance left with the cycle mean on target)\n";
     os << "  duration s:        mean " << num(s.duration_s.mean) << "  sd " << num(s.duration_s.sd) << "  median "
        << num(s.duration_s.median) << "  p95 " << num(s.duration_s.p95) << "\n";
     os << "  limit violations " << s.limit_violations << ", max wall push " << num(s.max_wall_push_mm)

@@ -39,6 +39,8 @@ std::string navigationJson(const app::NavBenchReport& rep) {
     j.field("successes", s.successes);
     writeFigures(j, "final_distance_mm", s.final_distance_mm);
     writeFigures(j, "duration_s", s.duration_s);
+    writeFigures(j, "final_offset_mm", s.final_offset_mm);
+    writeFigures(j, "motion_floor_mm", s.motion_floor_mm);
     j.field("limit_violations", s.limit_violations);
     j.field("max_wall_push_mm", s.max_wall_push_mm);
     j.endObject();

@@ -60,6 +60,24 @@ TEST(NavBench, TheSameSeedGivesTheSameFigures) {
   }
 }
 
+TEST(NavBench, TheFinalDistanceLiesBetweenItsStaticOffsetAndTheOffsetPlusTheMotionFloor) {
+  // mean|v| ≥ |mean v| (Jensen) and mean|v| ≤ |mean v| + mean|v − mean v| (triangle), over the
+  // same heart period of samples: the split printed beside the final distance must obey both.
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Random;
+  o.trials = 4;
+  o.controllers = {control::ControllerKind::CathNav};
+  const auto rep = app::runNavigationBenchmark(o, shippedConfig(), defaultPlant());
+  ASSERT_EQ(rep.trials.size(), 4u);
+  for (const auto& t : rep.trials) {
+    EXPECT_GT(t.motion_floor_mm, 0.0) << t.target;  // the heart moves tip and target differently
+    EXPECT_LE(t.final_offset_mm, t.final_distance_mm + 1e-9) << t.target;
+    EXPECT_LE(t.final_distance_mm, t.final_offset_mm + t.motion_floor_mm + 1e-9) << t.target;
+  }
+  ASSERT_EQ(rep.summaries.size(), 1u);
+  EXPECT_LE(rep.summaries[0].final_offset_mm.median, rep.summaries[0].final_offset_mm.p95 + 1e-12);
+}
+
 TEST(NavBench, ModelValidationErrorsAreInTheInVivoRange) {
   app::ModelBenchOptions o;
   o.cycles = 2;

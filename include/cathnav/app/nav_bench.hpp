@@ -123,6 +123,12 @@ struct NavTrial {
   double final_distance_mm = 0.0;
   double initial_distance_tracker_mm = 0.0;  ///< tracker: tip to the reference coil
   double final_distance_tracker_mm = 0.0;
+  /// The final distance split (truth, last heart period, v(t) = O6(t) − target point(t)):
+  /// |mean v|, the static offset a controller can correct, and mean |v − mean v|, the relative
+  /// heart and breathing motion of tip and target that remains with the mean exactly on target.
+  /// final distance ≤ offset + motion floor.
+  double final_offset_mm = 0.0;
+  double motion_floor_mm = 0.0;
   double duration_s = 0.0;            ///< from the command to arrival (or the end of the task)
   double lower_bound_s = 0.0;         ///< slowest axis at full speed to the true joint solution
   double max_wall_push_mm = 0.0;
@@ -153,6 +159,7 @@ struct NavControllerSummary {
   int successes_tracker = 0;
   Figures final_distance_mm, duration_s, initial_distance_mm;
   Figures final_distance_tracker_mm, initial_distance_tracker_mm;
+  Figures final_offset_mm, motion_floor_mm;  ///< see NavTrial
   int limit_violations = 0;
   double max_wall_push_mm = 0.0;
   double duration_over_bound_median = 0.0;

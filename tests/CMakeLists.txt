@@ -10,7 +10,7 @@ cathnav_test_dir(igtl    cathnav_igtl)
 cathnav_test_dir(anatomy cathnav_anatomy)
 
 # The command-line face: runs the built cathnav-cli as a user would.
-cathnav_test_dir(cli cathnav_config)
+cathnav_test_dir(cli cathnav_config cathnav_anatomy)
 if(TARGET test_cli)
   add_dependencies(test_cli cathnav-cli)
   target_compile_definitions(test_cli PRIVATE CATHNAV_CLI="$<TARGET_FILE:cathnav-cli>")

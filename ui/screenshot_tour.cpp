@@ -1,9 +1,17 @@
 #include "cathnav/ui/screenshot_tour.hpp"
 
 #include <QDir>
+#include <QDockWidget>
 #include <QPixmap>
 
+#include <cstdint>
 #include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "cathnav/anatomy/mesh_io.hpp"
+#include "cathnav/anatomy/triangle_mesh.hpp"
+#include "cathnav/ui/anatomy_panel.hpp"
 
 #include "cathnav/ui/calibration_wizard.hpp"
 #include "cathnav/ui/console.hpp"
@@ -74,6 +82,66 @@ ScreenshotTour::ScreenshotTour(MainWindow& window, QString directory, QObject* p
   steps_.push_back({QStringLiteral("09-undo.png"), [&c] { c.startUndo(); },
                     [nav] { return nav().task == control::NavTask::Undo && nav().state == control::NavState::Holding; }, 90.0,
                     1.5});
+  // Anatomy (issue 8): the simulated chamber as a mesh in its own frame, registered by touching
+  // the three landmarks with the tip and typing each one's mesh point, as the user guide says.
+  auto meshPoint = [&c](std::size_t i) -> std::optional<Eigen::Vector3d> {
+    const auto ch = c.lab().chamber();
+    if (!ch || i >= ch->landmarks.size()) return std::nullopt;
+    return ch->T_tracker_chamber.inverse() * ch->landmarks[i].wall_mm;
+  };
+  auto moves_at_goal = std::make_shared<std::uint64_t>(0);
+  auto arrivedAnew = [nav, moves_at_goal] {
+    return nav().task == control::NavTask::Automatic && nav().state == control::NavState::Holding &&
+           nav().moves_issued > *moves_at_goal;
+  };
+  auto goTo = [&c, nav, landmarks, moves_at_goal](std::size_t i) {
+    const auto names = landmarks();
+    if (i >= names.size()) return;
+    *moves_at_goal = nav().moves_issued;
+    c.lab().placeReferenceAt(names[i]);
+    c.setTargetChoice(TargetChoice::ReferenceSensor);
+    c.navigate(true);
+  };
+  auto pairAt = [this, meshPoint](std::size_t i) {
+    if (const auto p = meshPoint(i)) {
+      window_.anatomyPanel()->setMeshPoint(*p);
+      if (!window_.anatomyPanel()->addTipPair()) ok_ = false;
+    }
+  };
+  steps_.push_back({QString(),
+                    [this, &c, goTo] {
+                      const auto ch = c.lab().chamber();
+                      if (!ch) return;
+                      anatomy::TriangleMesh mesh = anatomy::ellipsoidMesh(ch->semi_axes_mm, 48, 96);
+                      mesh.name = "simulated-chamber";
+                      // In the temporary directory, not beside the screenshots (docs/images/ui).
+                      const QString path = QDir(QDir::tempPath()).filePath(QStringLiteral("cathnav-tour-simulated-chamber.ply"));
+                      anatomy::saveMeshPly(mesh, path.toStdString());
+                      if (!window_.anatomyPanel()->loadMeshFile(path)) ok_ = false;
+                      goTo(0);
+                    },
+                    arrivedAnew, 90.0, 0.5});
+  for (std::size_t i = 1; i < 3; ++i) {
+    steps_.push_back({QString(),
+                      [pairAt, goTo, i] {
+                        pairAt(i - 1);
+                        goTo(i);
+                      },
+                      arrivedAnew, 90.0, 0.5});
+  }
+  steps_.push_back({QStringLiteral("12-anatomy.png"),
+                    [this, pairAt] {
+                      pairAt(2);
+                      if (!window_.anatomyPanel()->registerNow()) ok_ = false;
+                      for (QWidget* w = window_.anatomyPanel(); w; w = w->parentWidget()) {
+                        if (auto* dock = qobject_cast<QDockWidget*>(w)) {
+                          dock->show();
+                          dock->raise();
+                          break;
+                        }
+                      }
+                    },
+                    [&c] { return c.anatomyRegistration().has_value(); }, 10.0, 1.5});
   steps_.push_back({QStringLiteral("10-fault.png"), [&c] { c.lab().setTrackerLineClosed(true); },
                     [this] { return window_.faultBannerText().contains(QStringLiteral("Reset tracker")); }, 10.0, 0.5});
   connect(&timer_, &QTimer::timeout, this, &ScreenshotTour::tick);

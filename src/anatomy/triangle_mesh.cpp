@@ -207,6 +207,40 @@ TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Isometry3d& T) {
   return out;
 }
 
+TriangleMesh ellipsoidMesh(const Eigen::Vector3d& semi_axes_mm, int rings, int segments) {
+  if (!semi_axes_mm.allFinite() || semi_axes_mm.minCoeff() <= 0.0) {
+    throw MeshError("ellipsoid mesh: the semi-axes must be finite and positive");
+  }
+  if (rings < 2 || segments < 3) throw MeshError("ellipsoid mesh: needs at least 2 rings and 3 segments");
+  constexpr double kPi = 3.14159265358979323846;
+  TriangleMesh m;
+  m.name = "ellipsoid";
+  const auto on = [&](double polar, double azimuth) {
+    return Eigen::Vector3d(semi_axes_mm.x() * std::sin(polar) * std::cos(azimuth),
+                           semi_axes_mm.y() * std::sin(polar) * std::sin(azimuth), semi_axes_mm.z() * std::cos(polar));
+  };
+  m.vertices.push_back(Eigen::Vector3d(0.0, 0.0, semi_axes_mm.z()));  // north pole: index 0
+  for (int r = 1; r < rings; ++r) {
+    for (int s = 0; s < segments; ++s) m.vertices.push_back(on(kPi * r / rings, 2.0 * kPi * s / segments));
+  }
+  m.vertices.push_back(Eigen::Vector3d(0.0, 0.0, -semi_axes_mm.z()));  // south pole: last
+  const auto ring = [&](int r, int s) {  // vertex s (mod segments) of inner ring r (1 … rings − 1)
+    return static_cast<std::uint32_t>(1 + (r - 1) * segments + (s % segments));
+  };
+  const auto south = static_cast<std::uint32_t>(m.vertices.size() - 1);
+  // Azimuth grows counter-clockwise seen from +z, so (north, s, s+1) is counter-clockwise seen
+  // from outside; the bands and the south cap follow the same rule.
+  for (int s = 0; s < segments; ++s) m.faces.push_back({0u, ring(1, s), ring(1, s + 1)});
+  for (int r = 1; r + 1 < rings; ++r) {
+    for (int s = 0; s < segments; ++s) {
+      m.faces.push_back({ring(r, s), ring(r + 1, s), ring(r + 1, s + 1)});
+      m.faces.push_back({ring(r, s), ring(r + 1, s + 1), ring(r, s + 1)});
+    }
+  }
+  for (int s = 0; s < segments; ++s) m.faces.push_back({south, ring(rings - 1, s + 1), ring(rings - 1, s)});
+  return m;
+}
+
 Eigen::Vector3d faceNormal(const TriangleMesh& mesh, std::size_t face) {
   if (isDegenerateFace(mesh, face)) return Eigen::Vector3d::Zero();
   const auto [a, b, c] = corners(mesh, face);

@@ -38,5 +38,7 @@ int runExport(const std::vector<std::string>& args);
 int runBenchReplay(const std::vector<std::string>& args);
 /// Chapter-4 characterization on the simulated bench (cmd_characterize.cpp).
 int runCharacterize(const std::vector<std::string>& args);
+/// The simulated chamber as an anatomy mesh file with its landmarks (cmd_anatomy.cpp).
+int runChamberMesh(const std::vector<std::string>& args);
 
 }  // namespace cathnav::cli

@@ -21,6 +21,7 @@ const std::vector<CommandInfo>& allCommands() {
       {"analyze", "HTML report with the thesis's statistics from session files", runAnalyze},
       {"export", "session file to CSV, one file per stream", runExport},
       {"characterize", "chapter-4 tables 4.1-4.9 and section 4.2 fits on the simulated bench", runCharacterize},
+      {"chamber-mesh", "the simulated chamber wall as an STL/PLY anatomy mesh, with its landmarks: --out FILE [--plant FILE]", runChamberMesh},
   };
   return commands;
 }

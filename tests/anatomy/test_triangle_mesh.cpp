@@ -10,11 +10,13 @@
 #include <vector>
 
 #include "cathnav/anatomy/triangle_mesh.hpp"
+#include "sanitizer_scale.hpp"
 #include "shapes.hpp"
 
 namespace cathnav::anatomy {
 namespace {
 
+using cathnav::test_scale::sampleCount;
 using test_shapes::box;
 using test_shapes::bruteForceDistance;
 using test_shapes::bruteForceRay;
@@ -60,7 +62,8 @@ TEST(TriangleMesh, ClosestPointMatchesBruteForceOnSphere) {
   const MeshIndex index(sphere);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> radius(0.0, 2.0 * R);
-  for (int i = 0; i < 1500; ++i) {
+  const int n = sampleCount(1500);
+  for (int i = 0; i < n; ++i) {
     // Half the points in a shell around the surface, where neighbouring faces compete.
     const Eigen::Vector3d p =
         i % 2 == 0 ? uniformIn(rng, 2.0 * R) : randomUnit(rng) * (R + 0.05 * (radius(rng) - R));
@@ -89,7 +92,8 @@ TEST(TriangleMesh, RaycastMatchesBruteForce) {
   const MeshIndex index(sphere);
   std::mt19937 rng(13);
   int hits = 0;
-  for (int i = 0; i < 1500; ++i) {
+  const int n = sampleCount(1500);
+  for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d origin = uniformIn(rng, 16.0);
     // Aim at a random point near the sphere so that both hits and misses occur; the length of
     // the direction is arbitrary (t is in its units).
@@ -108,8 +112,8 @@ TEST(TriangleMesh, RaycastMatchesBruteForce) {
               1e-9);
     EXPECT_NEAR((hit->normal - faceNormal(sphere, hit->face)).norm(), 0.0, 1e-12);
   }
-  EXPECT_GT(hits, 300);
-  EXPECT_LT(hits, 1400);
+  EXPECT_GT(hits, n / 5);
+  EXPECT_LT(hits, n * 14 / 15);
 }
 
 TEST(TriangleMesh, RaycastFromInsideHitsTheWallAtTheRadius) {
@@ -133,7 +137,8 @@ TEST(TriangleMesh, ContainsAgreesWithWindingNumberOnSphere) {
   const double r_in = inradius(sphere);
   std::mt19937 rng(14);
   int inside = 0, checked = 0;
-  for (int i = 0; i < 1500; ++i) {
+  const int n = sampleCount(1500);
+  for (int i = 0; i < n; ++i) {
     // Many points in the band between inradius and R, where the tessellation decides.
     const Eigen::Vector3d p =
         i % 3 == 0 ? uniformIn(rng, 1.5 * R)
@@ -154,9 +159,9 @@ TEST(TriangleMesh, ContainsAgreesWithWindingNumberOnSphere) {
     }
     inside += expected ? 1 : 0;
   }
-  EXPECT_GT(checked, 1400);
-  EXPECT_GT(inside, 200);
-  EXPECT_LT(inside, checked - 200);
+  EXPECT_GT(checked, n * 14 / 15);
+  EXPECT_GT(inside, n * 2 / 15);
+  EXPECT_LT(inside, checked - n * 2 / 15);
 }
 
 TEST(TriangleMesh, ContainsAgreesWithWindingNumberOnBumpyMesh) {
@@ -188,7 +193,8 @@ TEST(TriangleMesh, ContainsAgreesWithWindingNumberOnBumpyMesh) {
   std::uniform_int_distribution<std::size_t> pick(0, bumpy.vertices.size() - 1);
   std::uniform_real_distribution<double> small(-0.5, 0.5);
   int checked = 0, inside = 0;
-  for (int i = 0; i < 3000; ++i) {
+  const int n = sampleCount(3000);
+  for (int i = 0; i < n; ++i) {
     // Most points within half a millimetre of a vertex, the rest anywhere around the mesh.
     const Eigen::Vector3d p = i % 4 == 0
                                   ? uniformIn(rng, 1.5 * R)
@@ -202,9 +208,9 @@ TEST(TriangleMesh, ContainsAgreesWithWindingNumberOnBumpyMesh) {
     EXPECT_NEAR(std::abs(index.signedDistance(p)), d, 1e-9);
     inside += expected ? 1 : 0;
   }
-  EXPECT_GT(checked, 2900);
-  EXPECT_GT(inside, 500);
-  EXPECT_LT(inside, checked - 500);
+  EXPECT_GT(checked, n * 29 / 30);
+  EXPECT_GT(inside, n / 6);
+  EXPECT_LT(inside, checked - n / 6);
 }
 
 TEST(TriangleMesh, SignedDistanceOfBoxIsAnalytic) {
@@ -354,6 +360,49 @@ TEST(TriangleMesh, CleanedDropsDegenerateFaces) {
   only_degenerate.vertices = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}};
   only_degenerate.faces = {{0, 1, 2}};
   EXPECT_THROW(cleaned(only_degenerate), MeshError);
+}
+
+}  // namespace
+}  // namespace cathnav::anatomy
+
+namespace cathnav::anatomy {
+namespace {
+
+TEST(EllipsoidMesh, IsClosedOutwardWoundAndOnTheSurfaceWithTheEllipsoidsVolume) {
+  const Eigen::Vector3d abc(22.5, 20.0, 17.5);
+  const int rings = 48, segments = 96;
+  const TriangleMesh m = ellipsoidMesh(abc, rings, segments);
+  EXPECT_NO_THROW(validate(m));
+  EXPECT_EQ(m.vertices.size(), static_cast<std::size_t>(2 + (rings - 1) * segments));
+  EXPECT_EQ(m.faces.size(), static_cast<std::size_t>(2 * (rings - 1) * segments));
+  EXPECT_TRUE(isClosed(m));
+  for (std::size_t f = 0; f < m.faces.size(); ++f) ASSERT_FALSE(isDegenerateFace(m, f)) << f;
+  for (const auto& v : m.vertices) EXPECT_NEAR(v.cwiseQuotient(abc).squaredNorm(), 1.0, 1e-12);
+  // Outward winding gives a positive volume; the inscribed polyhedron is a little smaller than
+  // the ellipsoid (here by about 0.2 %), never larger.
+  const double exact = 4.0 / 3.0 * 3.14159265358979323846 * abc.prod();
+  const double v = enclosedVolume(m);
+  EXPECT_LT(v, exact);
+  EXPECT_GT(v, 0.99 * exact);
+  // Every face normal points away from the centre (the ellipsoid is convex).
+  for (std::size_t f = 0; f < m.faces.size(); ++f) {
+    const auto& face = m.faces[f];
+    const Eigen::Vector3d c = (m.vertices[face[0]] + m.vertices[face[1]] + m.vertices[face[2]]) / 3.0;
+    ASSERT_GT(faceNormal(m, f).dot(c), 0.0) << f;
+  }
+  // The index sees the centre inside and a point beyond the longest axis outside.
+  const MeshIndex index(m);
+  EXPECT_TRUE(index.contains(Eigen::Vector3d::Zero()));
+  EXPECT_FALSE(index.contains(Eigen::Vector3d(23.0, 0.0, 0.0)));
+}
+
+TEST(EllipsoidMesh, RefusesBadSemiAxesAndTooFewRingsOrSegments) {
+  EXPECT_THROW(ellipsoidMesh({0.0, 1.0, 1.0}, 8, 8), MeshError);
+  EXPECT_THROW(ellipsoidMesh({1.0, -1.0, 1.0}, 8, 8), MeshError);
+  EXPECT_THROW(ellipsoidMesh({1.0, 1.0, std::nan("")}, 8, 8), MeshError);
+  EXPECT_THROW(ellipsoidMesh({1.0, 1.0, 1.0}, 1, 8), MeshError);
+  EXPECT_THROW(ellipsoidMesh({1.0, 1.0, 1.0}, 8, 2), MeshError);
+  EXPECT_NO_THROW(ellipsoidMesh({1.0, 1.0, 1.0}, 2, 3));
 }
 
 }  // namespace

@@ -5,7 +5,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <functional>
 #include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
 
 #include "app_test_support.hpp"
 #include "cathnav/app/navigation_stack.hpp"
@@ -303,14 +309,32 @@ TEST(StackSim, WhenTheTrackedTipLeavesTheModelPrediction_ItHoldsAtOnceThenFaults
   TipPair apart;
   apart.tracked_mm = Eigen::Vector3d(0, 0, 40);
   apart.predicted_mm = Eigen::Vector3d(0, 25, 40);  // 25 mm > the 20 mm bound
+  // Each event is bracketed by the last poll that had not seen it and the poll that did, so a
+  // late poll on a loaded machine cannot shorten or stretch the measured hold. The reason lists
+  // every pause cause of the cycle: a stale-frame pause on a loaded machine comes first and the
+  // disagreement joins it once fresh frames come.
   s.core.setTipPair(apart);
-  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Paused; }, 1.0)) << s.logText();
-  const double t_hold = s.clock.now_s();
-  EXPECT_THAT(s.snap().control.safety_reason, HasSubstr("25.0 mm apart"));
-  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Fault; }, 2.0)) << s.logText();
-  const double t_fault = s.clock.now_s();
-  EXPECT_GE(t_fault - t_hold, s.cfg.safety.tip_disagreement_fault_s - 0.03);
-  EXPECT_LE(t_fault - t_hold, s.cfg.safety.tip_disagreement_fault_s + 0.1);
+  const auto bracket = [&](const std::function<bool()>& seen, double timeout_s) -> std::optional<std::pair<double, double>> {
+    double before = s.clock.now_s();
+    const double end = before + timeout_s;
+    while (s.clock.now_s() < end) {
+      const double t = s.clock.now_s();
+      if (seen()) return std::make_pair(before, s.clock.now_s());
+      before = t;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return std::nullopt;
+  };
+  const auto hold = bracket([&] {
+    const auto c = s.snap().control;
+    return c.safety == SafetyState::Paused && c.safety_reason.find("25.0 mm apart") != std::string::npos;
+  }, 2.0);
+  ASSERT_TRUE(hold) << s.snap().control.safety_reason << "\n" << s.logText();
+  const auto fault = bracket([&] { return s.snap().control.safety == SafetyState::Fault; }, 2.0);
+  ASSERT_TRUE(fault) << s.logText();
+  // hold began in [hold->first, hold->second]; the fault in [fault->first, fault->second].
+  EXPECT_GE(fault->second - hold->first, s.cfg.safety.tip_disagreement_fault_s - 0.03);
+  EXPECT_LE(fault->first - hold->second, s.cfg.safety.tip_disagreement_fault_s + 0.1);
   EXPECT_TRUE(s.logHas(EventCode::TipDisagreementFault));
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/cli_runner.hpp"
+#include "sanitizer_scale.hpp"
 
 using ::testing::HasSubstr;
 
@@ -24,6 +25,9 @@ double positionError(const std::string& json, const std::string& experiment, con
 // Two reps keep the test fast; the averaged readings then still carry ≈ 0.1 mm of noise per
 // coordinate, which adds to the 0.2 mm plant error of the lowest band.
 TEST(CliCharacterize, TwistSweepAtLowestPressureIsNearTable42) {
+  // A statistical check of the plant's figures: the release tree runs it (the sanitizer trees
+  // run the same code unoptimised through TextOutputHasEveryTableAndTheLineFits).
+  if (cathnav::test_scale::kSanitizedBuild) GTEST_SKIP() << "figures are checked in the release tree";
   const auto r = runCli("characterize --reps 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const double low = positionError(r.out, "twist", "0-10");
@@ -45,6 +49,9 @@ TEST(CliCharacterize, TextOutputHasEveryTableAndTheLineFits) {
 }
 
 TEST(CliCharacterize, KnobDeadZoneFromTheReadingsIsAboutTenDegrees) {
+  // A statistical check of the plant's figures: the release tree runs it (the sanitizer trees
+  // run the same code unoptimised through TextOutputHasEveryTableAndTheLineFits).
+  if (cathnav::test_scale::kSanitizedBuild) GTEST_SKIP() << "figures are checked in the release tree";
   const auto r = runCli("characterize --reps 2 --json");
   ASSERT_EQ(r.exit_code, 0);
   const std::regex re("\"name\":\"deflection\",\"dead_zone_deg\":(-?[0-9.eE+-]+)");

@@ -8,12 +8,18 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
 
 #include "cli/cli_runner.hpp"
+#include "sanitizer_scale.hpp"
 
 using ::testing::HasSubstr;
 
 namespace {
+
+// One repetition in the sanitizer trees (the recording, replay and export paths are the same;
+// the CLI runs unoptimised there), two in the release tree.
+constexpr int kReps = cathnav::test_scale::kSanitizedBuild ? 1 : 2;
 
 long jsonInteger(const std::string& json, const std::string& key) {
   const std::regex re("\"" + key + "\":(-?[0-9]+)");
@@ -30,7 +36,7 @@ class CliSession : public ::testing::Test {
     dir_ = tmpl;
     session_ = (dir_ / "twist.cathnav").string();
     const std::string src = CATHNAV_SOURCE_DIR;
-    scenario_ = runCli("scenario twist --profile sinusoidal --reps 2 --step 90 --calibration config --seed 5 --record " +
+    scenario_ = runCli("scenario twist --profile sinusoidal --reps " + std::to_string(kReps) + " --step 90 --calibration config --seed 5 --record " +
                        session_ + " --plant " + src + "/config/plant/default.toml --json");
   }
   static void TearDownTestSuite() {
@@ -49,9 +55,9 @@ CliResult CliSession::scenario_;
 
 TEST_F(CliSession, ScenarioRecordsTheSamplesAndReturnsToTheStart) {
   ASSERT_EQ(scenario_.exit_code, 0) << scenario_.out;
-  // 360° in 90° steps: 4 steps out, 4 back; two repetitions.
+  // 360° in 90° steps: 4 steps out, 4 back; kReps repetitions.
   EXPECT_EQ(jsonInteger(scenario_.out, "steps_per_cycle"), 8);
-  EXPECT_EQ(jsonInteger(scenario_.out, "samples"), 16);
+  EXPECT_EQ(jsonInteger(scenario_.out, "samples"), 8 * kReps);
   EXPECT_THAT(scenario_.out, HasSubstr("\"returned_to_start\":true"));
   EXPECT_TRUE(std::filesystem::exists(session_));
 }

@@ -67,6 +67,14 @@ MeshBounds bounds(const TriangleMesh& mesh);
 /// transform keeps the winding, so outward normals stay outward.
 TriangleMesh transformed(const TriangleMesh& mesh, const Eigen::Isometry3d& T);
 
+/// The ellipsoid x²/a² + y²/b² + z²/c² = 1 about the origin as a closed, outward-wound mesh of
+/// `rings` latitude bands (≥ 2) and `segments` meridians (≥ 3): two poles on ±z and
+/// (rings − 1)·segments vertices in between, every vertex on the surface. The simulator's
+/// default chamber as an anatomy mesh (`cathnav-cli anatomy chamber-mesh`, the screenshot tour),
+/// so the mesh workflow can be tried without a segmentation. Throws MeshError for semi-axes
+/// that are not finite and positive, or too few rings or segments.
+TriangleMesh ellipsoidMesh(const Eigen::Vector3d& semi_axes_mm, int rings, int segments);
+
 /// Unit normal (v1 − v0) × (v2 − v0) / |…| of a face; zero for a degenerate face.
 Eigen::Vector3d faceNormal(const TriangleMesh& mesh, std::size_t face);
 

@@ -187,7 +187,9 @@ void VirtualCathLab::resetTrialCounters() {
 
 model::CalibrationVectors VirtualCathLab::calibrate(const config::CalibrationConfig& rule) {
   // The third coil of Alg 3.2 touches each key point in turn; its reading is as noisy as any
-  // Aurora reading. Each sample: ^S v = R_A^S (third-coil reading − sensor reading).
+  // Aurora reading and lies in the same (biased) field as the shaft coils' readings, so the
+  // field's bias does not go into the vectors. Each sample: ^S v = R_A^S (third-coil reading −
+  // sensor reading).
   model::StudentTStoppingRule stop;
   stop.precision_mm = rule.stop_precision_mm;
   stop.min_samples = 20;
@@ -196,7 +198,9 @@ model::CalibrationVectors VirtualCathLab::calibrate(const config::CalibrationCon
   std::mt19937_64 rng(0xca11b7a7e5ULL ^ static_cast<std::uint64_t>(frame_number_));
   const double sigma = plant_.params().tracker.precision_mm / std::sqrt(3.0);
   std::normal_distribution<double> n(0.0, sigma);
-  auto noisy = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(p + Eigen::Vector3d(n(rng), n(rng), n(rng))); };
+  auto noisy = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3d(plant_.trackedPositionOf(p, t_s_) + Eigen::Vector3d(n(rng), n(rng), n(rng)));
+  };
   for (int k = 0; k < stop.max_samples; ++k) {
     advanceTo(t_s_ + 0.025);
     const control::TrackerFrame f = frame();

@@ -407,6 +407,13 @@ bool CathLabPlant::addTargetPoint(const std::string& name, const Eigen::Vector3d
   return true;
 }
 
+Eigen::Vector3d CathLabPlant::trackedPositionOf(const Eigen::Vector3d& p_tracker_mm, double t_s) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  model::SensorPose at;
+  at.position_mm = p_tracker_mm;
+  return tracker_.biased(SensorSlot::Reference, at, t_s).position_mm;
+}
+
 Eigen::Vector3d CathLabPlant::trackerToChamber(const Eigen::Vector3d& p_tracker_mm, double t_s) const {
   std::lock_guard<std::mutex> lock(mutex_);
   return chamberAt(motion_.at(t_s)).toChamber(p_tracker_mm);

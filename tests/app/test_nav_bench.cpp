@@ -7,6 +7,7 @@
 
 #include "cathnav/app/nav_bench.hpp"
 #include "cathnav/config/app_config.hpp"
+#include "cathnav/model/calibration.hpp"
 #include "cathnav/sim/plant_params.hpp"
 
 using namespace cathnav;
@@ -76,6 +77,32 @@ TEST(NavBench, TheFinalDistanceLiesBetweenItsStaticOffsetAndTheOffsetPlusTheMoti
   }
   ASSERT_EQ(rep.summaries.size(), 1u);
   EXPECT_LE(rep.summaries[0].final_offset_mm.median, rep.summaries[0].final_offset_mm.p95 + 1e-12);
+}
+
+TEST(NavBench, TheCalibrationIsMadeInTheTrackersFieldSoAlg33FindsTheTipWhereTheTrackerSeesIt) {
+  // Alg 3.2's third coil reads in the same biased field as the shaft coils. With the vectors
+  // the lab measures, Alg 3.3 on the readings must put O6 where a coil at the true O6 would
+  // read (trackedPositionOf), to within the calibration's stopping precision; a calibration
+  // against the unbiased truth would leave the field's bias (≈ 0.6 mm) in v6 instead.
+  const config::AppConfig cfg = shippedConfig();
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    app::VirtualCathLab lab(cfg, defaultPlant(), seed);
+    const model::CalibrationVectors v = lab.calibrate(cfg.calibration);
+    Eigen::Vector3d err = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (int i = 0; i < 400; ++i) {
+      lab.advanceTo(lab.now_s() + 0.025);
+      const control::TrackerFrame f = lab.frame();
+      const auto& s1 = f.coil(control::TrackedCoil::Base);
+      const auto& s2 = f.coil(control::TrackedCoil::Tip);
+      if (!s1.valid || !s2.valid) continue;
+      const model::KeyPositions k = model::keyPositions(s1.pose, s2.pose, v);
+      err += k.o6_mm - lab.plant().trackedPositionOf(lab.plant().truth().o6_mm, lab.now_s());
+      ++n;
+    }
+    ASSERT_GT(n, 350);
+    EXPECT_LT((err / n).norm(), 0.3) << "seed " << seed;
+  }
 }
 
 TEST(NavBench, ModelValidationErrorsAreInTheInVivoRange) {

@@ -94,6 +94,24 @@ TEST(SimulatedAurora, BiasOfTheTipCoilSeenFromTheBaseCoilIsSmall) {
   EXPECT_LT(std::sqrt(ss / seeds), 0.25);  // against 0.6 mm on each coil alone
 }
 
+TEST(SimulatedAurora, ACoilReadsWhereTrackedPositionOfSaysPlusNoise) {
+  // trackedPositionOf is the field's accuracy error at a point: the mean reading of a coil
+  // there (here the tip coil, standing still) converges to it, and it is off the truth by
+  // about the Aurora's accuracy, not by zero.
+  CathLabPlant plant(testing::stillPlantParams(), 3);
+  const PlantTruth tr = plant.truth();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const int n = 400;
+  for (int i = 0; i < n; ++i) mean += plant.measure(0.025 * (i + 1))[1].pose.position_mm;
+  mean /= n;
+  const double t_mid = 0.025 * (n / 2);
+  const Eigen::Vector3d expected = plant.trackedPositionOf(tr.sensors[1].position_mm, t_mid);
+  // Noise 0.4 mm RMS over 400 frames: 0.02 mm; the slow drift adds less than 0.01 mm here.
+  EXPECT_LT((mean - expected).norm(), 0.08);
+  EXPECT_GT((expected - tr.sensors[1].position_mm).norm(), 0.05);
+  EXPECT_LT((expected - tr.sensors[1].position_mm).norm(), 3.0);
+}
+
 TEST(SimulatedAurora, OccasionalFramesGoMissingAtTheConfiguredRate) {
   PlantParams p = testing::stillPlantParams();
   p.tracker.missing_probability = 0.05;

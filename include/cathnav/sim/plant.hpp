@@ -93,6 +93,11 @@ class CathLabPlant final : public TrackerSource {
   /// chamber like a point of the blood pool); the coil's normal is the nearest wall point's.
   /// False if the name is taken. Used by the random protocol of the navigation benchmark.
   bool addTargetPoint(const std::string& name, const Eigen::Vector3d& point_chamber_mm);
+  /// Where the tracker's field puts a coil that truly sits at `p_tracker_mm` at t_s: the
+  /// accuracy error (the per-seed bias field, its drift, distortion) without the per-frame
+  /// noise. A third coil held on a key point in a calibration (Alg 3.1/3.2) reads in this same
+  /// field as the shaft coils, so its reading is this plus noise.
+  Eigen::Vector3d trackedPositionOf(const Eigen::Vector3d& p_tracker_mm, double t_s) const;
   /// A tracker-frame point expressed in the chamber frame at rest, for the chamber as it is at t_s.
   Eigen::Vector3d trackerToChamber(const Eigen::Vector3d& p_tracker_mm, double t_s) const;
 

@@ -117,9 +117,9 @@ struct IgtlServer::Impl {
     }
     s->socket.set_option(tcp::no_delay(true), ec);
     sessions.push_back(s);
+    note(app::EventSeverity::Info, app::EventCode::NetworkConnection, "client " + s->peer + " connected");
     ++counters.clients_accepted;
     counters.clients_open = sessions.size();
-    note(app::EventSeverity::Info, app::EventCode::NetworkConnection, "client " + s->peer + " connected");
     if (last_status_message) send(s, last_status_message);  // a new client learns the state at once
     read(s);
   }
@@ -148,8 +148,8 @@ struct IgtlServer::Impl {
         pending_from = s->peer + " " + d.reason;
         submitPendingTarget();
         break;
+      // Each event is logged before it is counted: whoever sees a counter move finds its line.
       case InboundDecision::Kind::Ignore:
-        ++counters.messages_ignored;
         if (s->ignores_logged < options.max_logged_ignores_per_client) {
           ++s->ignores_logged;
           std::string what = d.type + (d.device.empty() ? "" : " '" + d.device + "'");
@@ -157,10 +157,11 @@ struct IgtlServer::Impl {
                "ignored " + what + " from " + s->peer + ": " + d.reason +
                    (s->ignores_logged == options.max_logged_ignores_per_client ? " (further ignored messages from this client are only counted)" : ""));
         }
+        ++counters.messages_ignored;
         break;
       case InboundDecision::Kind::Close:
-        ++counters.connections_closed_unsound;
         note(app::EventSeverity::Warning, app::EventCode::NetworkMessageIgnored, "client " + s->peer + ": " + d.reason);
+        ++counters.connections_closed_unsound;
         break;
     }
   }
@@ -172,19 +173,19 @@ struct IgtlServer::Impl {
     s->socket.shutdown(tcp::socket::shutdown_both, ec);
     s->socket.close(ec);
     sessions.remove(s);
-    counters.clients_open = sessions.size();
     if (!stopping) note(sev, app::EventCode::NetworkConnection, "client " + s->peer + " " + why);
+    counters.clients_open = sessions.size();
   }
 
   void send(const SessionPtr& s, const std::shared_ptr<const Bytes>& message) {
     if (!s->open) return;
     if (s->tx_bytes + message->size() > options.max_pending_bytes_per_client) {
-      ++counters.messages_dropped_slow_client;
       if (!s->drop_logged) {
         s->drop_logged = true;
         note(app::EventSeverity::Warning, app::EventCode::NetworkConnection,
              "client " + s->peer + " reads too slowly: messages for it are dropped");
       }
+      ++counters.messages_dropped_slow_client;
       return;
     }
     s->tx.push_back(message);
@@ -285,8 +286,8 @@ struct IgtlServer::Impl {
       refusal = "the navigator is not in automatic mode (network targets only redirect automatic navigation)";
     }
     if (!refusal.empty()) {
-      ++counters.messages_ignored;
       note(app::EventSeverity::Warning, app::EventCode::NetworkMessageIgnored, "target from " + pending_from + " ignored: " + refusal);
+      ++counters.messages_ignored;
       return;
     }
     if (last_submitted && last_submitted->on_tissue == t.on_tissue &&
@@ -297,15 +298,16 @@ struct IgtlServer::Impl {
     goal.source = control::TargetSource::TypedPoint;
     goal.target_tracker_mm = t.position_tracker_mm;
     goal.on_tissue = t.on_tissue;
-    submit(app::NavRequest::automaticGoal(goal));
-    last_submitted = t;
-    last_submit_s = now;
-    ++counters.targets_submitted;
+    // Logged before it is handed on, so the line is there when the navigator acts on it.
     const Eigen::Vector3d& p = t.position_tracker_mm;
     char xyz[96];
     std::snprintf(xyz, sizeof xyz, "(%.2f, %.2f, %.2f) mm", p.x(), p.y(), p.z());
     note(app::EventSeverity::Warning, app::EventCode::NetworkTargetAccepted,
          std::string("automatic-navigation target ") + xyz + (t.on_tissue ? " on tissue" : "") + " from " + pending_from);
+    submit(app::NavRequest::automaticGoal(goal));
+    last_submitted = t;
+    last_submit_s = now;
+    ++counters.targets_submitted;
   }
 
   void shutdownAll() {

@@ -8,9 +8,13 @@
 
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 
+#include "cathnav/config/app_config.hpp"
+#include "cathnav/devices/serial_ports.hpp"
 #include "cathnav/ui/anatomy_panel.hpp"
 #include "cathnav/ui/cath_lab.hpp"
+#include "cathnav/ui/connection_dialog.hpp"
 #include "cathnav/ui/console.hpp"
 #include "cathnav/ui/demo_driver.hpp"
 #include "cathnav/ui/main_window.hpp"
@@ -86,8 +90,31 @@ int main(int argc, char** argv) {
     lo.record_path = record;
     lo.igtl = cli.isSet(igtl_opt);
     if (cli.isSet(hardware_opt)) {
-      lab = makeHardwareCathLab(cfg, cli.value(aurora_opt).toStdString(), cli.value(vxm_opt).toStdString(),
-                                cli.value(encoder_opt).toStdString(), lo);
+      // Ports: the command line, else the configuration's [devices], else the connection dialog
+      // (prefilled with what was chosen last time on this machine).
+      const cathnav::config::AppConfig app_cfg = cathnav::config::loadAppConfig(cfg);
+      HardwarePorts ports;
+      ports.aurora = cli.isSet(aurora_opt) ? cli.value(aurora_opt) : QString::fromStdString(app_cfg.devices.aurora_port);
+      ports.vxm = cli.isSet(vxm_opt) ? cli.value(vxm_opt) : QString::fromStdString(app_cfg.devices.vxm_port);
+      ports.encoder = cli.isSet(encoder_opt) ? cli.value(encoder_opt) : QString::fromStdString(app_cfg.devices.encoder_port);
+      if (ports.aurora.isEmpty() || ports.vxm.isEmpty()) {
+        QSettings remembered;
+        if (ports.aurora.isEmpty()) ports.aurora = remembered.value(QStringLiteral("hardware/aurora_port")).toString();
+        if (ports.vxm.isEmpty()) ports.vxm = remembered.value(QStringLiteral("hardware/vxm_port")).toString();
+        if (ports.encoder.isEmpty()) ports.encoder = remembered.value(QStringLiteral("hardware/encoder_port")).toString();
+        ConnectionDialog dialog(cathnav::devices::listSerialPorts(), ports);
+        if (dialog.exec() != QDialog::Accepted) {
+          std::fprintf(stderr, "cathnav: no hardware ports chosen\n");
+          return 2;
+        }
+        ports = dialog.ports();
+        remembered.setValue(QStringLiteral("hardware/aurora_port"), ports.aurora);
+        remembered.setValue(QStringLiteral("hardware/vxm_port"), ports.vxm);
+        remembered.setValue(QStringLiteral("hardware/encoder_port"), ports.encoder);
+      }
+      const QString problem = hardwarePortsProblem(ports);
+      if (!problem.isEmpty()) throw std::runtime_error("hardware ports: " + problem.toStdString());
+      lab = makeHardwareCathLab(cfg, ports.aurora.toStdString(), ports.vxm.toStdString(), ports.encoder.toStdString(), lo);
     } else if (cli.isSet(direct_opt)) {
       lab = makeDirectSimulatedCathLab(cfg, cli.value(plant_opt).toStdString(), lo);
     } else {
@@ -100,7 +127,13 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  if (cli.isSet(fresh_opt)) QSettings().clear();
+  if (cli.isSet(fresh_opt)) {
+    // The window's remembered layout goes; the hardware ports chosen in the dialog stay.
+    QSettings settings;
+    for (const QString& key : settings.allKeys()) {
+      if (!key.startsWith(QStringLiteral("hardware/"))) settings.remove(key);
+    }
+  }
   Console console(*lab);
   MainWindow window(console);
   if (cli.isSet(perf_opt)) console.setPerfLog(cli.value(perf_opt), cli.value(perf_interval_opt).toDouble());

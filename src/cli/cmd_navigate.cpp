@@ -80,13 +80,18 @@ int runNavigate(const std::vector<std::string>& argv) {
   const Args a(argv, {"sim", "quiet", "home", "igtl"},
                {"aurora", "vxm", "encoder", "target", "record", "config", "plant", "seed", "controller", "duration"});
   const bool sim = a.flag("sim");
-  if (sim == (a.has("aurora") || a.has("vxm"))) {
-    throw UsageError("give either --sim or both --aurora DEV and --vxm DEV");
+  if (sim && (a.has("aurora") || a.has("vxm") || a.has("encoder"))) {
+    throw UsageError("--sim runs the simulated cath lab's own devices: no --aurora, --vxm or --encoder with it");
   }
-  if (!sim && !(a.has("aurora") && a.has("vxm"))) throw UsageError("hardware needs both --aurora DEV and --vxm DEV");
-  if (sim && a.has("encoder")) throw UsageError("--encoder is for hardware; the simulated lab has its own");
   const std::string config_path = a.str("config", config::defaultConfigPath());
   const config::AppConfig cfg = config::loadAppConfig(config_path);
+  // Hardware ports: the command line, else the configuration's [devices] table.
+  const std::string aurora_port = a.str("aurora", cfg.devices.aurora_port);
+  const std::string vxm_port = a.str("vxm", cfg.devices.vxm_port);
+  const std::string encoder_port = a.str("encoder", cfg.devices.encoder_port);
+  if (!sim && (aurora_port.empty() || vxm_port.empty())) {
+    throw UsageError("give --sim, or the hardware's ports: --aurora DEV and --vxm DEV, or [devices] in " + config_path);
+  }
   const Target target = parseTarget(a.str("target", "landmark:high-ra"));
   const double duration_s = a.number("duration", 120.0);
   if (!(duration_s > 0.0 && duration_s <= 3600.0)) throw UsageError("--duration must be in (0, 3600] s");
@@ -98,9 +103,9 @@ int runNavigate(const std::vector<std::string>& argv) {
   lo.sim = sim;
   lo.plant_file = a.str("plant", "");
   lo.seed = static_cast<std::uint64_t>(a.integer("seed", 1, 0, 1L << 40));
-  lo.aurora_device = a.str("aurora", "");
-  lo.vxm_device = a.str("vxm", "");
-  lo.encoder_device = a.str("encoder", "");
+  lo.aurora_device = sim ? std::string() : aurora_port;
+  lo.vxm_device = sim ? std::string() : vxm_port;
+  lo.encoder_device = sim ? std::string() : encoder_port;
   app::LiveSetup live(cfg, lo);
   if (sim && target.landmark && !live.lab()->plant().landmark(target.name)) {
     std::string names;

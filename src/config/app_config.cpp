@@ -174,6 +174,24 @@ AppConfig appConfigFromToml(TomlReader& r) {
     }
     g.accept_targets = r.boolean("igtl.accept_targets");
   }
+  // [devices] is optional too: without it every port comes from the command line or the dialog.
+  if (r.has("devices")) {
+    auto port = [&](const char* key) {
+      const std::string k = std::string("devices.") + key;
+      std::string v = r.string(k);
+      if (!v.empty() && v.front() != '/') {
+        throw ConfigError(r.fileName() + ": key '" + k + "': '" + v +
+                          "' is not an absolute device path (e.g. /dev/ttyUSB0; \"\" leaves it to the command line)");
+      }
+      return v;
+    };
+    c.devices.aurora_port = port("aurora_port");
+    c.devices.vxm_port = port("vxm_port");
+    c.devices.encoder_port = port("encoder_port");
+    if (!c.devices.aurora_port.empty() && c.devices.aurora_port == c.devices.vxm_port) {
+      throw ConfigError(r.fileName() + ": keys 'devices.aurora_port' and 'devices.vxm_port' name the same device");
+    }
+  }
   r.finish();
   return c;
 }

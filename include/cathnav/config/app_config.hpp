@@ -123,6 +123,16 @@ struct IgtlConfig {
   bool accept_targets = false;             ///< start with "targets from network" enabled (GUI toggle at run time)
 };
 
+/// The hardware's serial ports (`cathnav --hardware`, `cathnav-cli navigate`). Optional as a
+/// table; when present every key is required. An empty string means "not set here": the
+/// command line or, in the console, the connection dialog names it. A set port must be an
+/// absolute device path (e.g. /dev/ttyUSB0 or /dev/serial/by-id/usb-…).
+struct DevicesConfig {
+  std::string aurora_port;   ///< the Aurora's System Control Unit
+  std::string vxm_port;      ///< the VXM pair (master unit)
+  std::string encoder_port;  ///< the encoder interface (optional hardware)
+};
+
 struct AppConfig {
   std::string source_file;
   model::CatheterParams catheter;
@@ -132,6 +142,7 @@ struct AppConfig {
   ControllerConfig controller;
   SafetyConfig safety;
   IgtlConfig igtl;
+  DevicesConfig devices;
 };
 
 /// Loads and validates everything; throws ConfigError naming file, key and line.

@@ -1,0 +1,95 @@
+#include "cathnav/ui/connection_dialog.hpp"
+
+#include <QComboBox>
+#include <QDialogButtonBox>
+#include <QFormLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+namespace cathnav::ui {
+
+QString hardwarePortsProblem(const HardwarePorts& p) {
+  if (p.aurora.isEmpty()) return QObject::tr("choose the Aurora's port");
+  if (p.vxm.isEmpty()) return QObject::tr("choose the VXM's port");
+  for (const QString& port : {p.aurora, p.vxm, p.encoder}) {
+    if (!port.isEmpty() && !port.startsWith(QLatin1Char('/'))) {
+      return QObject::tr("%1 is not a device path (e.g. /dev/ttyUSB0)").arg(port);
+    }
+  }
+  if (p.aurora == p.vxm) return QObject::tr("the Aurora and the VXM cannot share a port");
+  if (!p.encoder.isEmpty() && (p.encoder == p.aurora || p.encoder == p.vxm)) {
+    return QObject::tr("the encoder interface cannot share a port with the Aurora or the VXM");
+  }
+  return {};
+}
+
+namespace {
+QComboBox* portBox(const std::vector<std::string>& available, const QString& initial, bool optional, QWidget* parent) {
+  auto* box = new QComboBox(parent);
+  box->setEditable(true);
+  box->setInsertPolicy(QComboBox::NoInsert);
+  box->setMinimumContentsLength(40);
+  if (optional) box->addItem(QString());
+  for (const auto& p : available) box->addItem(QString::fromStdString(p));
+  box->setCurrentText(initial);
+  box->lineEdit()->setPlaceholderText(optional ? QObject::tr("none") : QObject::tr("/dev/…"));
+  return box;
+}
+}  // namespace
+
+ConnectionDialog::ConnectionDialog(const std::vector<std::string>& available, const HardwarePorts& initial, QWidget* parent)
+    : QDialog(parent) {
+  setWindowTitle(tr("CathNav — connect to the hardware"));
+  auto* layout = new QVBoxLayout(this);
+  auto* intro = new QLabel(tr("The serial ports of the NDI Aurora and the Velmex VXM pair (and of the encoder interface, "
+                              "if there is one). Names under /dev/serial/by-id stay the same when the cables are "
+                              "plugged in another order."),
+                           this);
+  intro->setWordWrap(true);
+  layout->addWidget(intro);
+  auto* form = new QFormLayout;
+  aurora_ = portBox(available, initial.aurora, false, this);
+  vxm_ = portBox(available, initial.vxm, false, this);
+  encoder_ = portBox(available, initial.encoder, true, this);
+  form->addRow(tr("&Aurora (SCU):"), aurora_);
+  form->addRow(tr("&VXM pair:"), vxm_);
+  form->addRow(tr("&Encoder interface:"), encoder_);
+  layout->addLayout(form);
+  if (available.empty()) {
+    auto* none = new QLabel(tr("No serial port was found on this machine: type the path, or plug the adapters in and "
+                               "start again."),
+                            this);
+    none->setWordWrap(true);
+    layout->addWidget(none);
+  }
+  problem_ = new QLabel(this);
+  problem_->setStyleSheet(QStringLiteral("color: #b00020;"));
+  layout->addWidget(problem_);
+  buttons_ = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
+  buttons_->button(QDialogButtonBox::Ok)->setText(tr("&Connect"));
+  layout->addWidget(buttons_);
+  connect(buttons_, &QDialogButtonBox::accepted, this, &QDialog::accept);
+  connect(buttons_, &QDialogButtonBox::rejected, this, &QDialog::reject);
+  for (QComboBox* box : {aurora_, vxm_, encoder_}) {
+    connect(box, &QComboBox::currentTextChanged, this, [this] { update(); });
+  }
+  update();
+}
+
+HardwarePorts ConnectionDialog::ports() const {
+  return {aurora_->currentText().trimmed(), vxm_->currentText().trimmed(), encoder_->currentText().trimmed()};
+}
+
+QString ConnectionDialog::problemText() const { return problem_->text(); }
+
+bool ConnectionDialog::okEnabled() const { return buttons_->button(QDialogButtonBox::Ok)->isEnabled(); }
+
+void ConnectionDialog::update() {
+  const QString problem = hardwarePortsProblem(ports());
+  problem_->setText(problem);
+  buttons_->button(QDialogButtonBox::Ok)->setEnabled(problem.isEmpty());
+}
+
+}  // namespace cathnav::ui

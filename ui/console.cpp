@@ -287,6 +287,10 @@ void Console::resetTracker() {
   if (refusedInPlayback("reset tracker")) return;
   if (lab_.started()) lab_.stack().resetTracker();
 }
+void Console::setTracking(bool on) {
+  if (refusedInPlayback(on ? "start tracking" : "stop tracking")) return;
+  if (lab_.started()) lab_.stack().setTracking(on);
+}
 void Console::resetRobot() {
   if (refusedInPlayback("reset robot")) return;
   if (lab_.started()) lab_.stack().resetRobot();

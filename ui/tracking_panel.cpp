@@ -37,12 +37,18 @@ TrackingPanel::TrackingPanel(Console& console, QWidget* parent) : QWidget(parent
   reset_->setObjectName(QStringLiteral("trackingReset"));
   reset_->setToolTip(tr("Re-initialise an Aurora that stayed down after repeated errors"));
   reset_->setEnabled(false);
+  tracking_ = new QPushButton(tr("S&top tracking"));
+  tracking_->setObjectName(QStringLiteral("trackingStartStop"));
+  tracking_->setToolTip(tr("Stop the Aurora's tracking (TSTOP) and start it again (TSTART); nothing moves without tracking"));
+  tracking_->setEnabled(false);
   buttons->addWidget(connect_);
   buttons->addWidget(reset_);
+  buttons->addWidget(tracking_);
   buttons->addStretch(1);
   layout->addLayout(buttons);
   connect(connect_, &QPushButton::clicked, &console_, &Console::connectLab);
   connect(reset_, &QPushButton::clicked, &console_, &Console::resetTracker);
+  connect(tracking_, &QPushButton::clicked, this, [this] { console_.setTracking(!tracking_wanted_); });
   connect(&console_, &Console::labConnected, this, &TrackingPanel::onConnected);
 
   state_ = new QLabel(tr("not connected"));
@@ -95,6 +101,7 @@ void TrackingPanel::onConnected() {
   connect_->setEnabled(false);
   connect_->setText(tr("Connected"));
   reset_->setEnabled(true);
+  tracking_->setEnabled(!console_.inPlayback());
 }
 
 QString TrackingPanel::sensorStatusText(app::SensorRole role) const {
@@ -111,7 +118,11 @@ void TrackingPanel::onSnapshot(const app::AppSnapshot& s) {
   }
   QString state = QString::fromLatin1(devices::deviceStateName(t.device));
   if (t.down) state = tr("DOWN — press Reset tracker after checking cable and power");
+  else if (t.stopped_by_operator) state = tr("tracking stopped (press Start tracking)");
   else if (t.device == devices::DeviceState::Active) state = tr("tracking at %1 Hz").arg(frame_rate_hz_, 0, 'f', 1);
+  // The button says what pressing it does: what the tracker thread last reported, not the click.
+  tracking_wanted_ = !t.stopped_by_operator;
+  tracking_->setText(tracking_wanted_ ? tr("S&top tracking") : tr("S&tart tracking"));
   state_->setText(tr("Aurora (%1): %2").arg(QString::fromStdString(t.name), state));
   state_->setStyleSheet(t.down ? badgeStyle(QColor(190, 30, 30)) : QString());
 

@@ -104,11 +104,21 @@ void AuroraThread::requestDeviceReset() {
   wake_.notify_all();
 }
 
+void AuroraThread::requestTracking(bool on) {
+  {
+    std::lock_guard<std::mutex> lock(wake_mutex_);
+    if (want_tracking_ == on) return;
+    want_tracking_ = on;
+    tracking_change_ = true;
+  }
+  wake_.notify_all();
+}
+
 void AuroraThread::sleepUntil(double t_s) {
   const double dt = t_s - clock_.now_s();
   if (dt <= 0.0) return;
   std::unique_lock<std::mutex> lock(wake_mutex_);
-  wake_.wait_for(lock, std::chrono::duration<double>(dt), [&] { return quit_ || want_reset_; });
+  wake_.wait_for(lock, std::chrono::duration<double>(dt), [&] { return quit_ || want_reset_ || tracking_change_; });
 }
 
 void AuroraThread::logEvent(EventSeverity sev, EventCode code, const std::string& msg) {
@@ -121,6 +131,7 @@ void AuroraThread::publishStatus() {
   s.name = tracker_.name();
   s.device = tracker_.state();
   s.down = policy_.down();
+  s.stopped_by_operator = stopped_by_operator_;
   s.health = health_;
   status_out_.publish(std::move(s));
 }
@@ -162,14 +173,38 @@ void AuroraThread::deviceFailed(const std::string& what) {
 
 double AuroraThread::pollOnce() {
   const double period = tracker_.framePeriod_s();
+  bool want_tracking = true;
   {
     std::unique_lock<std::mutex> lock(wake_mutex_);
+    want_tracking = want_tracking_;
+    tracking_change_ = false;
     if (want_reset_) {
       want_reset_ = false;
       lock.unlock();
       policy_.operatorReset();
-      bringUp();
+      if (want_tracking) bringUp();
     }
+  }
+  if (!want_tracking) {
+    // Stopped by the operator: TSTOP once, then only look for the next request.
+    if (!stopped_by_operator_) {
+      stopped_by_operator_ = true;
+      if (tracker_.state() == devices::DeviceState::Active) {
+        try {
+          tracker_.deactivate();
+        } catch (const std::exception& e) {
+          deviceFailed(std::string("TSTOP failed: ") + e.what());
+        }
+      }
+      logEvent(EventSeverity::Info, EventCode::TrackerStopped, tracker_.name() + " tracking stopped by the operator");
+      publishStatus();
+    }
+    return clock_.now_s() + options_.down_idle_s;
+  }
+  if (stopped_by_operator_) {
+    stopped_by_operator_ = false;
+    if (!policy_.down()) bringUp();  // TSTART (or the whole start-up if the unit was not set up)
+    publishStatus();
   }
   if (tracker_.state() != devices::DeviceState::Active) {
     if (!policy_.down()) bringUp();

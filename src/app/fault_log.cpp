@@ -66,6 +66,7 @@ const char* eventCodeName(EventCode c) {
     case EventCode::NetworkMessageIgnored: return "network.message_ignored";
     case EventCode::NetworkTargetAccepted: return "network.target_accepted";
     case EventCode::ThreadScheduling: return "thread.scheduling";
+    case EventCode::TrackerStopped: return "tracker.stopped_by_operator";
   }
   return "?";
 }

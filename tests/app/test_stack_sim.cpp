@@ -375,3 +375,36 @@ TEST(StackSim, ARecordedSessionHoldsEveryPublishedFrameTheCommandsTheStopAndTheE
   std::filesystem::remove(path + "-wal");
   std::filesystem::remove(path + "-shm");
 }
+
+TEST(StackSim, StoppingTrackingStopsTheFramesAndPausesTheTask_StartingItAgainBringsThemBack) {
+  SimStack s;
+  ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 5.0)) << s.logText();
+  s.engage();
+  ASSERT_TRUE(waitUntil([&] { return s.snap().robot.moves_completed >= 1; }, 3.0)) << s.logText();
+
+  s.stack->setTracking(false);
+  ASSERT_TRUE(waitUntil([&] { return s.snap().tracker.stopped_by_operator; }, 1.0)) << s.logText();
+  EXPECT_EQ(s.snap().tracker.device, devices::DeviceState::Inactive);  // TSTOP, set-up kept
+  EXPECT_TRUE(s.logHas(EventCode::TrackerStopped));
+  // Without frames the watchdog halts the task: nothing moves without tracking.
+  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Paused; }, 1.0)) << s.logText();
+  EXPECT_THAT(s.snap().control.safety_reason, HasSubstr("no fresh tracker frame"));
+  ASSERT_TRUE(waitUntil([&] { return s.idle(); }, 1.0));
+  const auto published = s.snap().tracker.health.frames_published;
+  const std::uint64_t moves = s.robot.movesStarted();
+  ASSERT_TRUE(s.waitCycles(8));  // the control thread goes on; the tracker publishes nothing
+  EXPECT_EQ(s.snap().tracker.health.frames_published, published);
+  EXPECT_EQ(s.robot.movesStarted(), moves);
+  EXPECT_TRUE(s.snap().tracker.stopped_by_operator);
+
+  s.stack->setTracking(true);
+  ASSERT_TRUE(waitUntil([&] {
+    const auto a = s.snap();
+    return !a.tracker.stopped_by_operator && a.tracker.device == devices::DeviceState::Active &&
+           a.tracker.health.frames_published > published + 10;
+  }, 2.0)) << s.logText();
+  // Fresh frames clear the pause; the motorized task carries on by itself (an automatic one
+  // would wait for Resume, issue 5).
+  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Normal; }, 1.0)) << s.logText();
+  ASSERT_TRUE(waitUntil([&] { return s.robot.movesStarted() > moves; }, 3.0)) << s.logText();
+}

@@ -195,6 +195,30 @@ TEST(AuroraAgainstEmulator, StartsUpTracksAt40HzThroughGarbledRepliesAndClosesCl
   EXPECT_EQ(runner.peekDevice([](sim::SerialDevice& d) { return d.baud(); }), 9600);
 }
 
+TEST(AuroraAgainstEmulator, TrackingStoppedWithTstopStartsAgainWithTstartAndFramesFlow) {
+  // The console's Stop tracking / Start tracking: deactivate() leaves the unit set up and not
+  // tracking; activate() again gives fresh frames without a new start-up.
+  TestClock emu_clock;
+  StillCoils coils;
+  sim::AuroraEmulator scu(coils, quickScu());
+  sim::PtyDeviceRunner runner(scu, emu_clock);
+  runner.start();
+  SteadyClock clock;
+  AuroraDriver driver(auroraConfig(AuroraReplyFormat::Text), serialDeviceOpener(clock, runner.slavePath()), clock);
+  driver.configure();
+  driver.activate();
+  ASSERT_EQ(driver.poll().status, PollStatus::Frame);
+  driver.deactivate();
+  EXPECT_EQ(driver.state(), DeviceState::Inactive);
+  EXPECT_FALSE(runner.peekDevice([&](sim::SerialDevice&) { return scu.tracking(); }));
+  driver.activate();
+  EXPECT_TRUE(runner.peekDevice([&](sim::SerialDevice&) { return scu.tracking(); }));
+  const PollResult r = driver.poll();
+  ASSERT_EQ(r.status, PollStatus::Frame) << r.problem;
+  EXPECT_NEAR(r.frame.reply.find(0x0B)->pose->position_mm.x(), 20.0, 0.006);
+  driver.shutdown();
+}
+
 TEST(AuroraAgainstEmulator, TextPollingAndADriverDestroyedWhileTrackingLeavesTheUnitReusable) {
   TestClock emu_clock;
   StillCoils coils;

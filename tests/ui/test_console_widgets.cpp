@@ -280,6 +280,28 @@ TEST_F(ConsoleOnSimulatedLab, ClosingTheAuroraLineRaisesTheFaultBannerAndResetAc
   EXPECT_EQ(window_->trackingPanel()->sensorStatusText(app::SensorRole::Tip), QStringLiteral("OK"));
 }
 
+TEST_F(ConsoleOnSimulatedLab, StopTrackingStopsTheFramesAndStartTrackingBringsThemBack) {
+  connectAndWaitReady();
+  auto* button = find<QPushButton>("trackingStartStop");
+  ASSERT_TRUE(button->isEnabled());
+  EXPECT_TRUE(button->text().contains(QStringLiteral("top tracking")));
+  QTest::mouseClick(button, Qt::LeftButton);
+  ASSERT_TRUE(QTest::qWaitFor([&] { return snap().tracker.stopped_by_operator; }, 2000));
+  ASSERT_TRUE(QTest::qWaitFor([&] { return button->text().contains(QStringLiteral("tart tracking")); }, 2000));
+  EXPECT_TRUE(find<QLabel>("trackingState")->text().contains(QStringLiteral("tracking stopped")));
+  // No fresh frame: the panel stops calling the sensors OK and the distance is unknown.
+  ASSERT_TRUE(QTest::qWaitFor(
+      [&] { return window_->trackingPanel()->sensorStatusText(app::SensorRole::Tip) == QStringLiteral("no fresh frame"); }, 2000));
+  EXPECT_FALSE(console_->liveDistance_mm().has_value());
+
+  QTest::mouseClick(button, Qt::LeftButton);
+  ASSERT_TRUE(QTest::qWaitFor(
+      [&] { return !snap().tracker.stopped_by_operator && snap().tracker.device == devices::DeviceState::Active; }, 3000));
+  ASSERT_TRUE(QTest::qWaitFor(
+      [&] { return window_->trackingPanel()->sensorStatusText(app::SensorRole::Tip) == QStringLiteral("OK"); }, 3000));
+  EXPECT_TRUE(button->text().contains(QStringLiteral("top tracking")));
+}
+
 TEST_F(ConsoleOnSimulatedLab, CalibrationWizardCompletesOnSimulatedDataAndSavesTheVectors) {
   connectAndWaitReady();
   const fs::path dir = fs::temp_directory_path() / "cathnav_test_ui";

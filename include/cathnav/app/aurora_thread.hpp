@@ -57,6 +57,9 @@ struct TrackerStatus {
   std::string name;
   devices::DeviceState device = devices::DeviceState::Unconfigured;
   bool down = false;  ///< failed repeatedly: stays down until the operator resets it
+  /// The operator stopped tracking (TSTOP; the line and the tool set-up are kept): no frames
+  /// come until tracking is started again. Motion needs fresh frames, so nothing moves.
+  bool stopped_by_operator = false;
   TrackerHealth health;
 };
 
@@ -81,6 +84,10 @@ class AuroraThread {
   void stop();
   /// The operator acted on a tracker that stayed down: try the start-up again.
   void requestDeviceReset();
+  /// The operator stops (false) or restarts (true) tracking: the thread sends TSTOP and polls
+  /// nothing until tracking is wanted again, then TSTART (a tracker that is not set up yet is
+  /// brought up as at start-up). Tracking is wanted from the start.
+  void requestTracking(bool on);
 
   // ---- the loop's parts, public for tests that drive them without the thread ----------------
   /// Configure + activate; true when tracking.
@@ -115,6 +122,9 @@ class AuroraThread {
   std::condition_variable wake_;
   bool quit_ = false;
   bool want_reset_ = false;
+  bool want_tracking_ = true;
+  bool tracking_change_ = false;  ///< want_tracking_ changed: wake the thread
+  bool stopped_by_operator_ = false;  ///< the loop's view (thread-owned)
   std::thread thread_;
 };
 

@@ -59,10 +59,11 @@ enum class EventCode : int {
   NetworkMessageIgnored,  ///< a message from the network was malformed, unknown or not allowed
   NetworkTargetAccepted,  ///< a target from the network was handed to the navigator
   ThreadScheduling,       ///< a device or control thread's scheduling (real-time granted or not)
+  TrackerStopped,         ///< the operator stopped tracking (TSTOP); started again by the operator
 };
 const char* eventCodeName(EventCode c);
 /// The last enumerator of each enum: loops over every value end here (keep them last).
-inline constexpr EventCode kLastEventCode = EventCode::ThreadScheduling;
+inline constexpr EventCode kLastEventCode = EventCode::TrackerStopped;
 inline constexpr EventSource kLastEventSource = EventSource::Network;
 /// Back from the stable names (as a session stores them); nullopt for a name no value has.
 std::optional<EventCode> eventCodeFromName(const std::string& name);

@@ -57,6 +57,8 @@ class NavigationStack {
   void home() { control_.requestHoming(); }
   /// The operator acted on a device that stayed down.
   void resetTracker() { aurora_.requestDeviceReset(); }
+  /// The operator stops or restarts tracking (AuroraThread::requestTracking).
+  void setTracking(bool on) { aurora_.requestTracking(on); }
   void resetRobot() { vxm_.requestDeviceReset(); }
 
   // ---- reading ------------------------------------------------------------------------------

@@ -162,6 +162,8 @@ class Console : public QObject {
   void acknowledge();
   void home();
   void resetTracker();
+  /// Stops (false) or restarts (true) the tracker's tracking; refused during playback.
+  void setTracking(bool on);
   void resetRobot();
   void setMode(control::NavMode mode);
   void setTargetChoice(TargetChoice choice);

@@ -35,6 +35,8 @@ class TrackingPanel : public QWidget {
   Console& console_;
   QPushButton* connect_ = nullptr;
   QPushButton* reset_ = nullptr;
+  QPushButton* tracking_ = nullptr;  ///< Stop tracking / Start tracking
+  bool tracking_wanted_ = true;
   QCheckBox* line_closed_ = nullptr;
   QLabel* state_ = nullptr;
   QLabel* ports_ = nullptr;

@@ -101,6 +101,13 @@ void PtyCathLab::freezeVxm() {
   });
 }
 
+void PtyCathLab::pressVxmStopInput() {
+  vxm_runner_.withDevice([&](sim::SerialDevice&) {
+    vxm_.pressStopInput(clock_.now_s());
+    return 0;
+  });
+}
+
 void PtyCathLab::powerCycleVxm() {
   vxm_runner_.withDevice([&](sim::SerialDevice&) {
     vxm_.setFaults(options_.faults);

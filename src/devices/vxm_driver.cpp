@@ -37,6 +37,10 @@ std::string controllerErrorText(char letter) {
     case 'J': return "more than 4 nested jumps";
     case 'C': return "continuous-index error";
     case 'N': return "factory reset (setD0) happened";
+    // Sent when the Stop input goes active (setI bit 1, MAN appendix C): the VXM has already
+    // halted its motors itself. The driver fails like on any controller error, so the robot
+    // faults and needs acknowledging and re-homing (R17).
+    case 'S': return "its Stop input was activated (front-panel Stop or an e-stop on input 4): the VXM halted the motors";
     default: return std::string("error '") + letter + "'";
   }
 }

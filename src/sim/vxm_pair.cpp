@@ -729,6 +729,14 @@ void VxmPair::stopAllMotion(double t_s) {
   }
 }
 
+void VxmPair::pressStopInput(double t_s) {
+  if (locked_ || frozen_) return;
+  errorByte('S', t_s);
+  if (!running_) return;
+  decelerate(t_s);
+  stop_after_moves_ = true;
+}
+
 void VxmPair::kill(double t_s) {
   stopAllMotion(t_s);
   wait_until_s_ = kNever;

@@ -91,6 +91,26 @@ TEST(FaultsPty, WhenTheVxmFreezes_TheMoveIsKilledAtItsDeadlineAndTheRobotFaultsU
   EXPECT_TRUE(stagesStandStill(s, 0.2));
 }
 
+TEST(FaultsPty, TheVxmsOwnStopInputDuringNavigation_FaultsTheRobotSayingWhy_UntilAckAndHoming) {
+  // R17: the hardware stop on the robot (the VXM's Stop input) reaches Fault through the same
+  // path as every robot error: motion halted by the VXM itself, then acknowledge and home.
+  PtyStack s;
+  ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 10.0)) << s.logText();
+  ASSERT_TRUE(startNavigating(s, "high_ra", 15.0)) << s.logText();
+  ASSERT_TRUE(waitUntil([&] { return s.snap().robot.activity == RobotActivity::Moving; }, 10.0)) << s.logText();
+  s.lab.pressVxmStopInput();
+  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Fault; }, 3.0)) << s.logText();
+  EXPECT_THAT(s.snap().control.safety_reason, HasSubstr("Stop input")) << s.logText();
+  ASSERT_TRUE(std::isfinite(waitHalted(s, 3.0)));
+  EXPECT_TRUE(stagesStandStill(s, 0.1));
+  // The VXM answers again (its first error re-initialises it); the fault needs the operator.
+  ASSERT_TRUE(waitUntil([&] { return s.snap().robot.device == devices::DeviceState::Active; }, 5.0)) << s.logText();
+  EXPECT_EQ(s.snap().control.safety, SafetyState::Fault);
+  s.stack->acknowledgeFault();
+  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety != SafetyState::Fault; }, 3.0)) << s.logText();
+  EXPECT_TRUE(s.snap().control.robot_needs_homing);
+}
+
 // ---- faults the lab recovers from (one running lab) -------------------------------------------
 
 class RecoverableFaultsPty : public ::testing::Test {

@@ -415,6 +415,55 @@ TEST(VxmAgainstEmulator, FrozenControllerIsKilledAtTheDeadlineAndTheDriverFaults
   EXPECT_NE(driver.errorReason().find("did not report the end of the move"), std::string::npos) << driver.errorReason();
 }
 
+TEST(VxmAgainstEmulator, TheVxmsStopInputDuringAMoveHaltsTheStageAndFaultsTheDriverSayingWhy) {
+  // R17: a hardware stop (the VXM's front-panel Stop or an e-stop on its input 4) halts the
+  // motors in the controller; the host hears 0xCB 'S' and the driver goes to Error, so the
+  // robot faults through the same path as any device error.
+  TestClock emu_clock;
+  SimRobot robot(emu_clock);
+  SteadyClock clock;
+  VxmDriver driver(vxmConfig(), serialDeviceOpener(clock, robot.runner.slavePath()), clock);
+  driver.configure();
+  driver.activate();
+  ASSERT_EQ(driver.home(Axis::Travel).outcome, MoveOutcome::Completed) << driver.errorReason();
+  auto travel = [&] {
+    return robot.runner.peekDevice([&](sim::SerialDevice&) { return robot.pair.actualHandlePosition(emu_clock.now_s()).travel_mm; });
+  };
+  const double from_mm = travel();
+  std::atomic<bool> pressed{false};
+  std::thread press([&] {
+    // The Stop input goes active once the stage is under way (bounded wait).
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (travel() < from_mm + 2.0 && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    robot.runner.withDevice([&](sim::SerialDevice&) {
+      robot.pair.pressStopInput(emu_clock.now_s());
+      return 0;
+    });
+    pressed = true;
+  });
+  std::string what;
+  try {
+    driver.moveAxisTo(Axis::Travel, from_mm + 60.0);
+  } catch (const VxmDeviceError& e) {
+    what = e.what();
+  }
+  press.join();
+  ASSERT_TRUE(pressed.load());
+  EXPECT_NE(what.find("Stop input"), std::string::npos) << "the move must fail with the reason, got: " << what;
+  EXPECT_EQ(driver.state(), DeviceState::Error);
+  EXPECT_NE(driver.errorReason().find("Stop input"), std::string::npos) << driver.errorReason();
+  // The stage ramps down from where the input came and stops well short of the target.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (robot.runner.peekDevice([&](sim::SerialDevice&) { return robot.pair.running(); }) &&
+         std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  EXPECT_FALSE(robot.runner.peekDevice([&](sim::SerialDevice&) { return robot.pair.running(); }));
+  EXPECT_LT(travel(), from_mm + 30.0);
+}
+
 TEST(VxmAgainstEmulator, RefusedTargetsSendNothingToTheController) {
   TestClock emu_clock;
   SimRobot robot(emu_clock);

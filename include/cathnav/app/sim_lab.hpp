@@ -56,6 +56,8 @@ class PtyCathLab {
   void freezeVxm();
   /// Switch the VXM pair off and on (its registers restart at 0); clears a freeze.
   void powerCycleVxm();
+  /// The VXM's Stop input goes active now (its front-panel Stop, or an e-stop on input 4).
+  void pressVxmStopInput();
   void sensorMissing(sim::SensorSlot slot, double from_s, double to_s);
   void referenceOutOfVolume(double from_s, double to_s);
 

@@ -109,6 +109,11 @@ class VxmPair final : public SerialDeviceBase, public StageMotionSource {
   void powerCycle(double t_s);
   /// Applies the VXM line faults, the freeze time and the stage faults of a plan.
   void setFaults(const FaultPlan& plan);
+  /// The Stop input (the front-panel Stop button, or I/O input 4 wired to an e-stop) goes
+  /// active, with the factory setI7 (Stop input enabled, decelerate to stop): the unit sends
+  /// 0xCB 'S' to the host (MAN appendix C, firmware ≥ 1.21), every moving motor ramps down, and a
+  /// running program ends after the ramp ('^', this emulator's reading: the manual does not say).
+  void pressStopInput(double t_s);
 
   // StageMotionSource
   model::HandlePosition actualHandlePosition(double t_s) const override;

@@ -6,26 +6,14 @@
 #include <sstream>
 
 #include "cathnav/config/app_config.hpp"
+#include "config/config_test_support.hpp"
 
 using namespace cathnav;
 using ::testing::HasSubstr;
 
 namespace {
-std::string shippedText() {
-  std::ifstream in(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-std::string loadError(const std::string& text) {
-  try {
-    auto r = config::TomlReader::fromString(text, "edited.toml");
-    config::appConfigFromToml(r);
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using config::test_support::loadError;
+using config::test_support::shippedText;
 int lineOf(const std::string& text, const std::string& needle) {
   const auto pos = text.find(needle);
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n'));

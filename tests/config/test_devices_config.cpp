@@ -7,35 +7,21 @@
 #include <string>
 
 #include "cathnav/config/app_config.hpp"
+#include "config/config_test_support.hpp"
 
 using namespace cathnav;
 using ::testing::HasSubstr;
 
 namespace {
-std::string shippedText() {
-  std::ifstream in(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using config::test_support::load;
+using config::test_support::loadError;
+using config::test_support::shippedText;
 /// The shipped file with its [devices] table replaced by `table` (empty: no table at all).
 std::string withDevices(const std::string& table) {
   std::string text = shippedText();
   const auto at = text.find("[devices]");
   EXPECT_NE(at, std::string::npos);
   return text.substr(0, at) + table;
-}
-config::AppConfig load(const std::string& text) {
-  auto r = config::TomlReader::fromString(text, "edited.toml");
-  return config::appConfigFromToml(r);
-}
-std::string loadError(const std::string& text) {
-  try {
-    load(text);
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "<no error>";
 }
 }  // namespace
 

@@ -7,29 +7,15 @@
 #include <sstream>
 
 #include "cathnav/config/app_config.hpp"
+#include "config/config_test_support.hpp"
 
 using namespace cathnav;
 using ::testing::HasSubstr;
 
 namespace {
-std::string shippedText() {
-  std::ifstream in(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-config::AppConfig load(const std::string& text) {
-  auto r = config::TomlReader::fromString(text, "edited.toml");
-  return config::appConfigFromToml(r);
-}
-std::string loadError(const std::string& text) {
-  try {
-    load(text);
-  } catch (const config::ConfigError& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using config::test_support::load;
+using config::test_support::loadError;
+using config::test_support::shippedText;
 std::string replaced(const std::string& text, const std::string& pattern, const std::string& with) {
   const std::string out = std::regex_replace(text, std::regex(pattern), with);
   EXPECT_NE(out, text) << "pattern not found: " << pattern;

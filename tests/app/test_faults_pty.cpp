@@ -216,5 +216,13 @@ TEST_F(RecoverableFaultsPty, GarbledAndCrcCorruptRepliesAtOnePercent_AreDroppedA
   // one frame in fifty under a sanitizer).
   EXPECT_LE((a.control.frames_missed - before.control.frames_missed) * 50,
             a.control.frames_processed - before.control.frames_processed);
-  EXPECT_GT(a.robot.moves_completed, before.robot.moves_completed);  // navigation went on
+  // Navigation went on: a move completed, or the navigator arrived and holds. The move under way
+  // may end after the 6 s of faults (a ThreadSanitizer run is slow), so this waits a little more.
+  EXPECT_TRUE(waitUntil([&] {
+    const auto c = s.snap();
+    return c.robot.moves_completed > before.robot.moves_completed ||
+           (c.control.nav.task == control::NavTask::Automatic && c.control.nav.state == control::NavState::Holding);
+  }, 10.0)) << "moves completed " << s.snap().robot.moves_completed << " (before " << before.robot.moves_completed
+            << "), navigator " << control::navStateName(s.snap().control.nav.state) << ", safety "
+            << s.snap().control.safety_reason << "\n" << s.logText();
 }

@@ -94,6 +94,17 @@ class ConsoleOnSimulatedLab : public ::testing::Test {
   }
   const app::AppSnapshot& snap() const { return console_->latest(); }
 
+  /// The live tip and its distance to the target, when the latest frame is fresh and has both
+  /// coils and a target; false (outputs untouched) otherwise.
+  bool readLive(Eigen::Vector3d* tip, double* distance) const {
+    const auto t = console_->tip_mm();
+    const auto target = console_->currentTarget_mm();
+    if (!t || !target) return false;
+    *tip = *t;
+    *distance = (*target - *t).norm();
+    return true;
+  }
+
   /// Connect from the tracking panel, then wait for a homed, idle robot and a tracked shaft.
   void connectAndWaitReady() {
     QTest::mouseClick(find<QPushButton>("trackingConnect"), Qt::LeftButton);
@@ -124,9 +135,10 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   connectAndWaitReady();
   chooseLandmark(1);
   // The reference coil's new place shows as the target; wait for a frame that carries it.
-  ASSERT_TRUE(QTest::qWaitFor([&] { return console_->liveDistance_mm().has_value(); }, 2000));
-  const Eigen::Vector3d tip_before = *console_->tip_mm();
-  const double distance_before = *console_->liveDistance_mm();
+  // Freshness is judged against the lab clock, so read tip and distance together in one look.
+  Eigen::Vector3d tip_before;
+  double distance_before = 0.0;
+  ASSERT_TRUE(QTest::qWaitFor([&] { return readLive(&tip_before, &distance_before); }, 2000));
   ASSERT_GT(distance_before, 5.0) << "the landmark must be away from the start pose for this test to mean anything";
 
   QTest::mouseClick(find<QPushButton>("navigate"), Qt::LeftButton);
@@ -139,9 +151,15 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   // The navigator's heart-cycle mean distance is within its arrival tolerance (config 0.8 mm),
   // and the live tip is near the coil (the coil sways a few mm with the heart).
   EXPECT_LE(snap().control.nav.distance_mm, 0.8 + 1e-9);
-  ASSERT_TRUE(console_->liveDistance_mm());
-  EXPECT_LT(*console_->liveDistance_mm(), 8.0);
-  EXPECT_GT((*console_->tip_mm() - tip_before).norm(), 3.0);
+  // The simulated tracker drops the odd frame (a missing coil) and, on a loaded machine, the
+  // snapshot can briefly be older than the stale limit: either hides the live distance, as it
+  // should. Wait (bounded) for the next fresh frame with both coils, then read it once.
+  Eigen::Vector3d tip_after;
+  double live_after = 0.0;
+  ASSERT_TRUE(QTest::qWaitFor([&] { return readLive(&tip_after, &live_after); }, 3000))
+      << "no fresh frame with both coils within 3 s of arrival";
+  EXPECT_LT(live_after, 8.0);
+  EXPECT_GT((tip_after - tip_before).norm(), 3.0);
   // The panel says so in words, and the stopwatch stopped when the navigator started holding.
   EXPECT_TRUE(window_->navigationPanel()->stateText().startsWith(QStringLiteral("Holding")));
   EXPECT_FALSE(window_->navigationPanel()->stopwatchRunning());

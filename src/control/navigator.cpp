@@ -234,7 +234,9 @@ MotionCommand Navigator::step(const TrackerFrame& frame, const RobotState& robot
     undo_pending_ = false;
     return finalize(MotionCommand::none(), now_s);
   }
-  if (outstanding() && now_s - issued_at_s_ > params_.move_timeout_s) {
+  // The deadline counts from when the move should have ended: a 500° turn at 18°/s takes half a
+  // minute and is not late, a 2 s move a minute on is.
+  if (outstanding() && now_s - issued_at_s_ > issued_expected_s_ + params_.move_timeout_s) {
     enterFault("the robot did not complete a move in time");
     return finalize(MotionCommand::makeHalt(HaltKind::Kill), now_s);
   }
@@ -386,6 +388,7 @@ MotionCommand Navigator::finalize(MotionCommand cmd, double now_s) {
         cmd.id = next_id_++;
         last_issued_id_ = cmd.id;
         issued_at_s_ = now_s;
+        issued_expected_s_ = expectedDuration(cmd, robot_state_.position);
         move_from_ = robot_state_.position;
         move_phase_ = cmd.phase;
         ++status_.moves_issued;
@@ -406,6 +409,22 @@ MotionCommand Navigator::finalize(MotionCommand cmd, double now_s) {
 }
 
 // ---- helpers ---------------------------------------------------------------------------------
+
+double Navigator::expectedDuration(const MotionCommand& cmd, const model::HandlePosition& from) const {
+  // Phases run one after another; in a phase the slowest axis decides. Acceleration ramps are
+  // left to the timeout's margin.
+  double total = 0.0;
+  for (int p = 0; p <= 2; ++p) {
+    double phase_s = 0.0;
+    for (auto a : model::kAllAxes) {
+      const int i = static_cast<int>(a);
+      if (cmd.phase[i] != p || !(cmd.speed_units_s[i] > 0.0)) continue;
+      phase_s = std::max(phase_s, std::abs(model::handleValue(cmd.target, a) - model::handleValue(from, a)) / cmd.speed_units_s[i]);
+    }
+    total += phase_s;
+  }
+  return std::isfinite(total) ? total : 0.0;
+}
 
 std::array<double, 3> Navigator::syncedSpeeds(const model::HandlePosition& from, const model::HandlePosition& to,
                                                const std::array<int, 3>& phase) const {

@@ -24,6 +24,7 @@ PhysiologicalMotion::PhysiologicalMotion(const BreathingParams& breathing, const
   cardiac_phase0_rad_ = phase(rng);
   sway_phase_rad_ = phase(rng);
   harmonic_phase_rad_ = phase(rng);
+  slow_variation_phase_rad_ = phase(rng);  // drawn last: the earlier phases are those of before
   // Peak of |sin φ + h sin(2φ + ψ)| over a period, so cardiacWave stays within [−1, 1].
   auto wave = [&](double ph) {
     return std::abs(std::sin(ph) + heart_.second_harmonic * std::sin(2.0 * ph + harmonic_phase_rad_));
@@ -91,8 +92,35 @@ double PhysiologicalMotion::breathingWave(double t_s) const {
   return std::sin(kTwoPi * breathing_.frequency_hz * t_s + breathing_phase_rad_);
 }
 
+namespace {
+constexpr double kSlowVariationHz = 0.1;  // Mayer waves, ≈ 10 s
+}  // namespace
+
+double PhysiologicalMotion::phaseIntegral(double rate_bpm, double t_s) const {
+  // f(t) = f0·(1 + r·sin(2π f_b t + φ_b) + s·sin(2π f_m t + φ_m)); its integral in closed form,
+  // so the motion stays a function of time alone.
+  const double f0 = rate_bpm / 60.0;
+  double ph = kTwoPi * f0 * t_s;
+  if (heart_.rsa_fraction > 0.0) {
+    const double fb = breathing_.frequency_hz;
+    ph -= f0 * heart_.rsa_fraction / fb * std::cos(kTwoPi * fb * t_s + breathing_phase_rad_);
+  }
+  if (heart_.slow_variation_fraction > 0.0) {
+    ph -= f0 * heart_.slow_variation_fraction / kSlowVariationHz *
+          std::cos(kTwoPi * kSlowVariationHz * t_s + slow_variation_phase_rad_);
+  }
+  return ph;
+}
+
 double PhysiologicalMotion::cardiacPhase(double t_s) const {
-  return kTwoPi * heart_.rate_bpm / 60.0 * t_s + cardiac_phase0_rad_;
+  return phaseIntegral(heart_.rate_bpm, t_s) + cardiac_phase0_rad_;
+}
+
+double PhysiologicalMotion::instantaneousHeartRate_bpm(double t_s) const {
+  const double fb = breathing_.frequency_hz;
+  return heart_.rate_bpm * (1.0 + heart_.rsa_fraction * std::sin(kTwoPi * fb * t_s + breathing_phase_rad_) +
+                            heart_.slow_variation_fraction *
+                                std::sin(kTwoPi * kSlowVariationHz * t_s + slow_variation_phase_rad_));
 }
 
 double PhysiologicalMotion::cardiacWave(double t_s, double lag_rad) const {
@@ -109,8 +137,8 @@ Eigen::Vector3d PhysiologicalMotion::shaftFlex_mm(double t_s) const { return at(
 double PhysiologicalMotion::referenceSway_mm(double t_s) const { return at(t_s).reference_sway_mm; }
 
 void PhysiologicalMotion::setHeartRate(double rate_bpm, double t_s) {
-  // Keep the phase continuous at t_s: φ0' = φ0 + 2π (f_old − f_new) t.
-  cardiac_phase0_rad_ += kTwoPi * (heart_.rate_bpm - rate_bpm) / 60.0 * t_s;
+  // Keep the phase continuous at t_s: φ0' = φ0 + Φ_old(t) − Φ_new(t).
+  cardiac_phase0_rad_ += phaseIntegral(heart_.rate_bpm, t_s) - phaseIntegral(rate_bpm, t_s);
   heart_.rate_bpm = rate_bpm;
 }
 

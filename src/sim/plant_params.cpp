@@ -122,6 +122,8 @@ PlantParams plantParamsFromToml(config::TomlReader& r) {
   h.shaft_flex_mm = r.number("heart.shaft_flex_mm", 0.0, 10.0);
   h.flex_direction = direction(r, "heart.flex_direction");
   h.reference_sway_mm = r.number("heart.reference_sway_mm", 0.0, 15.0);
+  h.rsa_fraction = r.number("heart.rsa_fraction", 0.0, 0.3);
+  h.slow_variation_fraction = r.number("heart.slow_variation_fraction", 0.0, 0.3);
 
   ChamberParams& c = p.chamber;
   c.center_mm = vec3(r, "chamber.center_mm", -2000.0, 2000.0);

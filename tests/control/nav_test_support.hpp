@@ -153,6 +153,8 @@ class FakeCathLab {
   }
   void setTrackerDelivering(bool on) { delivering_ = on; }
   void setRobotFault(bool f) { fault_ = f; }
+  /// While set, a running move never completes (a VXM that never sends its ready character).
+  void setRobotFrozen(bool f) { frozen_robot_ = f; }
 
   Eigen::Vector3d tipTracker() const {
     if (frozen_) return frozen_tip_;
@@ -257,7 +259,7 @@ class FakeCathLab {
     if (!busy_) return;
     handle_ = positionAt(t_);
     truth_.update(handle_);
-    if (t_ >= move_end_) {
+    if (t_ >= move_end_ && !frozen_robot_) {
       handle_ = running_.target;
       truth_.update(handle_);
       busy_ = false;
@@ -300,6 +302,7 @@ class FakeCathLab {
   Eigen::Vector3d frozen_tip_ = Eigen::Vector3d::Zero();
   bool delivering_ = true;
   bool fault_ = false;
+  bool frozen_robot_ = false;
   double t_ = 0.0;
   double last_delivered_t_ = 0.0;
   std::uint32_t frame_no_ = 0;

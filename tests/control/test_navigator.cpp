@@ -293,6 +293,36 @@ TEST(Navigator, ARobotFaultKillsTheMoveAndFaults) {
   EXPECT_EQ(nav.state(), NavState::Fault);
 }
 
+// The completion deadline counts from when the move should have ended: a long turn at its
+// programmed speed is not late, a move that never completes is, and only after its margin.
+TEST(Navigator, AMoveIsLateOnlyAfterItsOwnDurationPlusTheTimeout) {
+  FakeCathLab lab;
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.move_timeout_s = 1.0;
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  warmUp(lab, nav);
+  nav.setMotorizedGoal({std::nullopt, 500.0, std::nullopt});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return lab.busy(); }, 1.0));
+  const MotionCommand& m = lab.moves().back();
+  const double expected_s = 500.0 / m.speed_units_s[static_cast<int>(model::Axis::Twist)];
+  ASSERT_GT(expected_s, 2.0 * p.move_timeout_s) << "the turn must outlast the timeout for this test to mean anything";
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return !lab.busy(); }, expected_s + 1.0));
+  EXPECT_NE(nav.state(), NavState::Fault) << nav.status().message;
+  EXPECT_NEAR(lab.handle().twist_deg, 500.0, 1e-6);
+
+  // The same turn back with a robot that never reports completion: no fault while the move
+  // could still be running, a Kill and Fault once its duration and the margin have passed.
+  lab.setRobotFrozen(true);
+  nav.setMotorizedGoal({std::nullopt, 0.0, std::nullopt});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return lab.busy(); }, 1.0));
+  const double issued = lab.t();
+  EXPECT_FALSE(runUntil(lab, nav, [&] { return nav.state() == NavState::Fault; }, expected_s + 0.9 * p.move_timeout_s));
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Fault; }, 0.3 * p.move_timeout_s));
+  EXPECT_GE(lab.t() - issued, expected_s + p.move_timeout_s);
+  EXPECT_EQ(lab.lastHalt(), HaltKind::Kill);
+  EXPECT_NE(nav.status().message.find("did not complete a move in time"), std::string::npos) << nav.status().message;
+}
+
 // ---- modes ------------------------------------------------------------------------------------
 
 TEST(Navigator, ModeSwitchMidMotionDeceleratesAndStartsFromTheReachedPose) {

@@ -75,6 +75,61 @@ TEST(PhysiologicalMotion, ChangingTheHeartRateMovesThePeakWithoutAJump) {
   EXPECT_NEAR(m.cardiacWave(12.3), before, 1e-9);
 }
 
+// Heart-rate variability: the beat-to-beat period swings with the breathing and drifts slowly,
+// the mean rate stays the configured one, and the instantaneous rate is the phase's derivative.
+TEST(PhysiologicalMotion, BeatToBeatPeriodsVaryWithTheBreathingAroundTheMeanRate) {
+  PlantParams p = testing::defaultPlantParams();
+  p.heart.rsa_fraction = 0.04;
+  p.heart.slow_variation_fraction = 0.02;
+  const PhysiologicalMotion m(p.breathing, p.heart, 21);
+  // Beats are where the phase passes a multiple of 2π (bisection between 5 ms samples).
+  std::vector<double> beats;
+  const double dt = 0.005;
+  for (double t = 0.0; t < 120.0; t += dt) {
+    const double k0 = std::floor(m.cardiacPhase(t) / (2.0 * kPi)), k1 = std::floor(m.cardiacPhase(t + dt) / (2.0 * kPi));
+    if (k1 > k0) {
+      double lo = t, hi = t + dt;
+      for (int i = 0; i < 40; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (std::floor(m.cardiacPhase(mid) / (2.0 * kPi)) > k0 ? hi : lo) = mid;
+      }
+      beats.push_back(0.5 * (lo + hi));
+    }
+  }
+  std::vector<double> rr;
+  for (std::size_t i = 1; i < beats.size(); ++i) rr.push_back(beats[i] - beats[i - 1]);
+  ASSERT_GT(rr.size(), 150u);
+  double mean = 0.0;
+  for (double r : rr) mean += r;
+  mean /= static_cast<double>(rr.size());
+  double var = 0.0, lo = 1e9, hi = 0.0;
+  for (double r : rr) {
+    var += (r - mean) * (r - mean);
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  const double sd = std::sqrt(var / static_cast<double>(rr.size() - 1));
+  EXPECT_NEAR(60.0 / mean, p.heart.rate_bpm, 0.5);
+  // ±4 % and ±2 % sinusoids: an SD of ≈ 3 % of the period, extremes within ±6 %.
+  EXPECT_GT(sd / mean, 0.02);
+  EXPECT_LT(sd / mean, 0.045);
+  EXPECT_LT(hi / mean, 1.07);
+  EXPECT_GT(lo / mean, 0.93);
+  EXPECT_GT((hi - lo) / mean, 0.06);
+  for (double t : {1.0, 17.3, 55.5}) {
+    const double h = 1e-4;
+    const double d_phase = (m.cardiacPhase(t + h) - m.cardiacPhase(t - h)) / (2.0 * h);
+    EXPECT_NEAR(m.instantaneousHeartRate_bpm(t), d_phase * 60.0 / (2.0 * kPi), 1e-3) << t;
+  }
+
+  // Without variability every period is the same.
+  p.heart.rsa_fraction = 0.0;
+  p.heart.slow_variation_fraction = 0.0;
+  const PhysiologicalMotion steady(p.breathing, p.heart, 21);
+  EXPECT_NEAR(steady.instantaneousHeartRate_bpm(3.0), p.heart.rate_bpm, 1e-12);
+  EXPECT_NEAR(steady.cardiacPhase(10.0) - steady.cardiacPhase(9.0), 2.0 * kPi * p.heart.rate_bpm / 60.0, 1e-9);
+}
+
 TEST(PhysiologicalMotion, SampleAtAnInstantAgreesWithTheWaveforms) {
   const PlantParams p = testing::defaultPlantParams();
   const PhysiologicalMotion m(p.breathing, p.heart, 4);

@@ -54,7 +54,7 @@ struct ControllerConfig {
   int stall_window_moves = 3;      ///< moves without progress that make a stall (§5.5)
   double stall_min_progress_ratio = 0.25;  ///< measured/expected progress below this: none
   double tracker_fault_after_s = 1.0;      ///< stale tracking this long → Fault
-  double move_timeout_s = 30.0;    ///< a move not completed after this long → Fault
+  double move_timeout_s = 30.0;    ///< a move not completed this long after its expected duration → Fault
   double assisted_sensitivity_mm = 5.0;    ///< δp_d for a full-scale 3D input
   double jog_chunk_s = 0.25;       ///< one jog program lasts this long
 

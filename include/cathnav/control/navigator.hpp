@@ -98,7 +98,7 @@ struct NavigatorParams {
   double stale_after_s = kUnset;          ///< no usable frame for this long: motion halts
   double tracker_fault_after_s = kUnset;  ///< … and after this long: Fault
   double max_rms_error = kUnset;          ///< frames above this RMS are not used
-  double move_timeout_s = kUnset;         ///< a Move not completed after this long: Fault
+  double move_timeout_s = kUnset;         ///< a Move not completed this long after it should have: Fault
 
   AssistedParams assisted;
   double jog_chunk_s = kUnset;            ///< one jog program moves this long at the jog speed
@@ -200,6 +200,8 @@ class Navigator {
   // Helpers of the automatic controllers.
   double heartPeriod(double now_s) const;
   bool targetMean(const WindowMean& m, Eigen::Vector3d& target_F) const;
+  /// The time `cmd` needs from `from` at its programmed speeds (phases in sequence).
+  double expectedDuration(const MotionCommand& cmd, const model::HandlePosition& from) const;
   Eigen::Vector3d goalFrom(const Eigen::Vector3d& tip_F, const Eigen::Vector3d& target_F) const;
   std::optional<model::ShaftJoints> estimateJoints(const Eigen::Vector3d& tip_F, bool force_global);
   model::ShaftJoints onMapBranch(model::ShaftJoints q) const;
@@ -244,6 +246,7 @@ class Navigator {
   std::uint64_t last_issued_id_ = 0;
   std::uint64_t last_completed_id_ = 0;
   double issued_at_s_ = 0.0;
+  double issued_expected_s_ = 0.0;  ///< how long the outstanding move should take at its speeds
   model::HandlePosition move_from_;
   std::array<int, 3> move_phase_{-1, -1, -1};
   bool move_is_undo_ = false;

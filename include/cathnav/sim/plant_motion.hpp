@@ -43,9 +43,15 @@ class PhysiologicalMotion {
   /// Changes the heart rate at t_s without a jump in the cardiac phase.
   void setHeartRate(double rate_bpm, double t_s);
   double heartRate_bpm() const { return heart_.rate_bpm; }
+  /// The rate at t with its variability (the derivative of the cardiac phase, in beats/min).
+  double instantaneousHeartRate_bpm(double t_s) const;
+
+  /// The cardiac phase at t (rad, unwrapped); one beat per 2π.
+  double cardiacPhase(double t_s) const;
 
  private:
-  double cardiacPhase(double t_s) const;
+  /// The cardiac phase without its constant φ0 for a base rate: ∫ 2π f(t) dt.
+  double phaseIntegral(double rate_bpm, double t_s) const;
   /// The cardiac waveform at a fixed lag from (sin φ, cos φ) of the current phase.
   struct Lagged {
     double c1 = 1.0, s1 = 0.0, c2 = 1.0, s2 = 0.0;
@@ -60,6 +66,7 @@ class PhysiologicalMotion {
   double sway_phase_rad_ = 0.0;
   double harmonic_phase_rad_ = 0.0;
   double cardiac_norm_ = 1.0;
+  double slow_variation_phase_rad_ = 0.0;
   Lagged lag_none_, lag_base_, lag_flex_, lag_sway_;
 };
 

@@ -80,6 +80,10 @@ struct HeartParams {
   double shaft_flex_mm = 0.8;  ///< lateral flex of the distal shaft by the beating wall/flow
   Eigen::Vector3d flex_direction{0.0, 0.0, 1.0};
   double reference_sway_mm = 3.0;  ///< extra sway of the flexible reference coil
+  /// Heart-rate variability: the rate is rate_bpm·(1 + rsa·sin(breathing) + slow·sin(2π·0.1 Hz·t)),
+  /// respiratory sinus arrhythmia locked to the breathing plus a slow (Mayer-wave) drift.
+  double rsa_fraction = 0.0;
+  double slow_variation_fraction = 0.0;
 };
 
 /// The right atrium: an ellipsoid in its own chamber frame, plus the vein lumen the shaft

@@ -12,7 +12,19 @@ option(CATHNAV_BUILD_BENCHMARKS "Build the Google Benchmark microbenchmarks" ON)
 set(CATHNAV_SANITIZE "" CACHE STRING "Sanitizers: empty, address,undefined or thread")
 option(CATHNAV_FUZZ "Build libFuzzer targets (clang only)" OFF)
 
+option(CATHNAV_USE_LLD "Link with lld when the toolchain accepts -fuse-ld=lld" ON)
+
 include(cmake/CathNavWarnings.cmake)
+
+# lld links the large test executables in under half of GNU ld's time (three ASan executables:
+# 21.5 s → 9.4 s), which is most of an incremental rebuild and a few minutes of CI.
+if(CATHNAV_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" CATHNAV_HAVE_LLD)
+  if(CATHNAV_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
 include(cmake/CathNavPch.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -19,6 +19,30 @@ function(cathnav_layer name dir)
   endif()
 endfunction()
 
+# How ctest runs a GoogleTest executable. 0: one ctest entry per test case (the release tree:
+# a failure names its test, and -j balances well). N > 0: the executable runs as N shards
+# (GoogleTest's GTEST_TOTAL_SHARDS / GTEST_SHARD_INDEX split its tests between them), each shard
+# one process: the sanitizer trees pay 0.1-0.6 s of start-up per process (Qt's more), which
+# over ~900 test cases was a quarter of the ASan stage. A shard's log names the failing test.
+set(CATHNAV_TEST_SHARDS 0 CACHE STRING "0: a ctest entry per test case; N > 0: N shards per test executable")
+
+# cathnav_register_tests(TARGET [ENV VAR=VALUE...]) adds TARGET's tests to ctest as above.
+function(cathnav_register_tests target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "ENV")
+  if(CATHNAV_TEST_SHARDS GREATER 0)
+    math(EXPR _last "${CATHNAV_TEST_SHARDS} - 1")
+    foreach(_i RANGE ${_last})
+      add_test(NAME ${target}/shard${_i} COMMAND ${target} --gtest_brief=1)
+      set_tests_properties(${target}/shard${_i} PROPERTIES TIMEOUT 1800
+        ENVIRONMENT "GTEST_TOTAL_SHARDS=${CATHNAV_TEST_SHARDS};GTEST_SHARD_INDEX=${_i};${arg_ENV}")
+    endforeach()
+  elseif(arg_ENV)
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ENVIRONMENT "${arg_ENV}")
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
+endfunction()
+
 # cathnav_test_dir(DIR LIBS...) makes one GoogleTest executable per tests/DIR.
 function(cathnav_test_dir dir)
   file(GLOB _srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/${dir}/*.cpp)
@@ -31,5 +55,5 @@ function(cathnav_test_dir dir)
   target_link_libraries(test_${_name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock cathnav_warnings)
   target_compile_definitions(test_${_name} PRIVATE CATHNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   cathnav_pch(test_${_name} ${CATHNAV_PCH_TEST})
-  gtest_discover_tests(test_${_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  cathnav_register_tests(test_${_name})
 endfunction()

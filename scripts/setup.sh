@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   qtbase5-dev libqt5charts5-dev
   libspnav-dev libx11-dev libftdi1-dev
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev lld
   xvfb xauth
 )
 missing=()

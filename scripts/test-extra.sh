@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${CATHNAV_JOBS:-$(nproc)}"
 
-echo "== ThreadSanitizer tree (threaded suites)"
+echo "== ThreadSanitizer tree (threaded suites; at $(date +%T))"
 cmake --preset tsan >/dev/null
 targets=()
 # Read the target list once: `grep -q` on a pipe would close it early, and under pipefail the
@@ -22,14 +22,17 @@ if [ ${#targets[@]} -ne 5 ]; then
 fi
 if [ ${#targets[@]} -gt 0 ]; then
   cmake --build --preset tsan -j "$jobs" --target "${targets[@]}"
-
-
-  for t in "${targets[@]}"; do
-    TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" "build-tsan/bin/$t" --gtest_brief=1
-  done
+  # Each suite runs as shards (CATHNAV_TEST_SHARDS in the preset), two at a time.
+  pattern="^($(IFS='|'; echo "${targets[*]}"))/shard"
+  shards="$(ctest --preset tsan -N -R "$pattern" | grep -c '/shard' || true)"
+  if [ "$shards" -lt ${#targets[@]} ]; then
+    echo "the TSan tree registers $shards test shards for ${#targets[@]} suites" >&2
+    exit 1
+  fi
+  TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" ctest --preset tsan -j "$jobs" --no-tests=error -R "$pattern"
 fi
 
 if command -v clang++ >/dev/null && [ -x scripts/fuzz.sh ]; then
-  echo "== bounded fuzz run"
+  echo "== bounded fuzz run (at $(date +%T))"
   bash scripts/fuzz.sh
 fi

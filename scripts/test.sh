@@ -8,11 +8,11 @@ export CTEST_OUTPUT_ON_FAILURE=1
 export QT_QPA_PLATFORM=offscreen
 jobs="${CATHNAV_JOBS:-$(nproc)}"
 
-echo "== release tree"
+echo "== release tree (at ${SECONDS} s)"
 bash scripts/build.sh default
 ctest --preset default -j "$jobs"
 
-echo "== AddressSanitizer + UndefinedBehaviorSanitizer tree"
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer tree (at ${SECONDS} s)"
 bash scripts/build.sh asan
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset asan -j "$jobs"
@@ -20,4 +20,4 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 if [ -f scripts/test-extra.sh ]; then
   bash scripts/test-extra.sh
 fi
-echo "== all test trees passed"
+echo "== all test trees passed (after ${SECONDS} s)"

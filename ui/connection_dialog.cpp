@@ -8,21 +8,19 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include "cathnav/config/app_config.hpp"
+
 namespace cathnav::ui {
 
 QString hardwarePortsProblem(const HardwarePorts& p) {
-  if (p.aurora.isEmpty()) return QObject::tr("choose the Aurora's port");
-  if (p.vxm.isEmpty()) return QObject::tr("choose the VXM's port");
-  for (const QString& port : {p.aurora, p.vxm, p.encoder}) {
-    if (!port.isEmpty() && !port.startsWith(QLatin1Char('/'))) {
-      return QObject::tr("%1 is not a device path (e.g. /dev/ttyUSB0)").arg(port);
-    }
-  }
-  if (p.aurora == p.vxm) return QObject::tr("the Aurora and the VXM cannot share a port");
-  if (!p.encoder.isEmpty() && (p.encoder == p.aurora || p.encoder == p.vxm)) {
-    return QObject::tr("the encoder interface cannot share a port with the Aurora or the VXM");
-  }
-  return {};
+  // The rules are the configuration's (config::devicePortsProblem), so a port the [devices] table
+  // accepts is one the dialog accepts and the other way round.
+  config::DevicesConfig d;
+  d.aurora_port = p.aurora.toStdString();
+  d.vxm_port = p.vxm.toStdString();
+  d.encoder_port = p.encoder.toStdString();
+  const auto problem = config::devicePortsProblem(d, true);
+  return problem ? QString::fromStdString(problem->message) : QString();
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/control/estimation.hpp"
 #include "cathnav/model/calibration.hpp"
 #include "cathnav/model/kinematics.hpp"
@@ -12,7 +13,6 @@
 namespace cathnav::app {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 constexpr double kFramePeriodS = 0.025;  // Aurora at 40 Hz
 
 /// Calibration vectors that Alg 3.1/3.2 converge to on this plant: the inverse of its coil
@@ -229,7 +229,7 @@ CharacterizationReport characterizeBench(const sim::PlantParams& plant, const Ch
     r.twist_transfer.name = "twist";
     for (std::size_t k = 0; k < q.size(); ++k) {
       r.twist_transfer.input_deg.push_back(s.path[k].twist_deg);
-      r.twist_transfer.output_deg.push_back(q[k].theta2_rad / kDeg);
+      r.twist_transfer.output_deg.push_back(q[k].theta2_rad / kDegToRad);
     }
     r.twist_transfer.fit = model::stats::fitActuationTransfer(r.twist_transfer.input_deg, r.twist_transfer.output_deg,
                                                               std::nullopt, 0.99);
@@ -241,7 +241,7 @@ CharacterizationReport characterizeBench(const sim::PlantParams& plant, const Ch
     d.name = "deflection";
     for (std::size_t k = 0; k < q.size(); ++k) {
       d.input_deg.push_back(s.path[k].knob_deg);
-      d.output_deg.push_back(90.0 - q[k].theta3_rad / kDeg);  // θ = 90° − θ3 (2.22)
+      d.output_deg.push_back(90.0 - q[k].theta3_rad / kDegToRad);  // θ = 90° − θ3 (2.22)
     }
     d.dead_zone_deg = model::stats::estimateDeadZone(d.input_deg, d.output_deg);
     d.fit = model::stats::fitActuationTransfer(d.input_deg, d.output_deg, d.dead_zone_deg, 0.99);

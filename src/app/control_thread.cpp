@@ -2,6 +2,7 @@
 #include "cathnav/app/control_thread.hpp"
 
 #include "cathnav/app/session_cycle.hpp"
+#include "cathnav/common/text_format.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -13,11 +14,6 @@ namespace cathnav::app {
 using model::Axis;
 
 namespace {
-std::string fmt(double v, const char* f = "%.3g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 const char* unitOf(Axis a) { return a == Axis::Travel ? "mm" : "°"; }
 }  // namespace
 
@@ -366,7 +362,7 @@ void ControlThread::checkFollowingError(double now, const RobotState& robot) {
   const auto trip = following_.update(now, expected, e.position, {true, true, true});
   if (!trip) return;
   const std::string reason = std::string("following error on ") + model::axisName(trip->axis) + ": registers and encoder differ by " +
-                             fmt(trip->error_units, "%.2f") + " " + unitOf(trip->axis) + " for " + fmt(trip->duration_s * 1000, "%.0f") +
+                             formatNumber(trip->error_units, "%.2f") + " " + unitOf(trip->axis) + " for " + formatNumber(trip->duration_s * 1000, "%.0f") +
                              " ms (stall or lost steps)";
   vxm_.raiseFault(reason);
   enterFault(now, EventCode::FollowingError, reason, true);
@@ -396,8 +392,8 @@ void ControlThread::evaluateSafety(double now, bool fresh_frame) {
     const double backstop = robot.move_started_s + expected * options_.completion_factor + options_.completion_margin_s +
                             options_.backstop_margin_s;
     if (now > backstop) {
-      const std::string reason = "VXM thread silent " + fmt((now - robot.move_started_s) * 1000, "%.0f") +
-                                 " ms into a move expected to take " + fmt(expected * 1000, "%.0f") + " ms";
+      const std::string reason = "VXM thread silent " + formatNumber((now - robot.move_started_s) * 1000, "%.0f") +
+                                 " ms into a move expected to take " + formatNumber(expected * 1000, "%.0f") + " ms";
       vxm_.raiseFault(reason);
       enterFault(now, EventCode::RobotCompletionTimeout, reason, true);
     }
@@ -411,7 +407,7 @@ void ControlThread::evaluateSafety(double now, bool fresh_frame) {
   if (!last_frame_) {
     if (frame_watchdog_.stale(now)) add("waiting for the first tracker frame");
   } else if (frame_watchdog_.stale(now)) {
-    add("no fresh tracker frame for " + fmt(frame_watchdog_.sinceFresh_s(now) * 1000, "%.0f") + " ms");
+    add("no fresh tracker frame for " + formatNumber(frame_watchdog_.sinceFresh_s(now) * 1000, "%.0f") + " ms");
   }
   if (last_frame_ && !frame_watchdog_.stale(now)) {
     if (fresh_frame) {
@@ -430,13 +426,13 @@ void ControlThread::evaluateSafety(double now, bool fresh_frame) {
       if (const auto pair = nav_.tipCrossCheck()) {
         const TipAgreement t = tip_check_.update(now, pair->tracked_mm, pair->predicted_mm);
         status_.tip_disagreement_mm = tip_check_.lastDistance_mm();
-        const std::string what = "tracked tip and model tip " + fmt(tip_check_.lastDistance_mm(), "%.1f") + " mm apart (bound " +
-                                 fmt(options_.tip_disagreement_mm, "%.1f") + " mm)";
+        const std::string what = "tracked tip and model tip " + formatNumber(tip_check_.lastDistance_mm(), "%.1f") + " mm apart (bound " +
+                                 formatNumber(options_.tip_disagreement_mm, "%.1f") + " mm)";
         if (t == TipAgreement::Hold) {
           add(what);
           pause_code = EventCode::TipDisagreement;
         } else if (t == TipAgreement::Fault) {
-          enterFault(now, EventCode::TipDisagreementFault, what + " for longer than " + fmt(options_.tip_disagreement_fault_s) + " s",
+          enterFault(now, EventCode::TipDisagreementFault, what + " for longer than " + formatNumber(options_.tip_disagreement_fault_s, "%.3g") + " s",
                      false);
         }
       }
@@ -581,8 +577,8 @@ void ControlThread::checkTiming(double now, bool fresh_frame) {
   }
   if (!fresh_frame || !timing_.onCycle(now)) return;
   enterFault(now, EventCode::ControlTimingFault,
-             "control cycles " + fmt(timing_.averagePeriod_s() * 1000, "%.0f") + " ms apart on average over the last " +
-                 std::to_string(timing_.windowCycles() - 1) + " frames (limit " + fmt(timing_.limit_s() * 1000, "%.0f") +
+             "control cycles " + formatNumber(timing_.averagePeriod_s() * 1000, "%.0f") + " ms apart on average over the last " +
+                 std::to_string(timing_.windowCycles() - 1) + " frames (limit " + formatNumber(timing_.limit_s() * 1000, "%.0f") +
                  " ms): the loop is not keeping up with the tracker (" + std::to_string(status_.frames_missed) +
                  " frames missed so far); check the computer's load and the tracker's frame rate",
              false);
@@ -624,9 +620,9 @@ void ControlThread::cycle(const std::optional<Stamped<PoseFrame>>& fresh) {
     if (now - last_overrun_warning_s_ >= options_.overrun_warning_interval_s) {
       last_overrun_warning_s_ = now;
       logEvent(EventSeverity::Warning, EventSource::Control, EventCode::ControlOverrun,
-               "control cycle took " + fmt(compute * 1000, "%.1f") + " ms (> one frame period): encoder " +
-                   fmt((t_encoder - now) * 1000, "%.1f") + " ms, checks " + fmt((t_safety - t_encoder) * 1000, "%.1f") +
-                   " ms, navigator " + fmt((t_nav - t_safety) * 1000, "%.1f") + " ms");
+               "control cycle took " + formatNumber(compute * 1000, "%.1f") + " ms (> one frame period): encoder " +
+                   formatNumber((t_encoder - now) * 1000, "%.1f") + " ms, checks " + formatNumber((t_safety - t_encoder) * 1000, "%.1f") +
+                   " ms, navigator " + formatNumber((t_nav - t_safety) * 1000, "%.1f") + " ms");
     }
   }
   ++status_.cycles;

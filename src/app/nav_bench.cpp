@@ -10,6 +10,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/control/estimation.hpp"
 #include "cathnav/devices/vxm_protocol.hpp"
 #include "cathnav/model/kinematics.hpp"
@@ -18,19 +19,6 @@
 
 namespace cathnav::app {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::array<sim::StageGeometry, 3> stagesFor(const model::RobotParams& robot, const model::HandlePosition& start) {
-  std::array<sim::StageGeometry, 3> g{};
-  const auto& travel = robot.axis(model::Axis::Travel);
-  g[0] = sim::StageGeometry::linear(travel, travel.max_units - travel.min_units, 0.5, start.travel_mm);
-  g[1] = sim::StageGeometry::rotaryTable(robot.axis(model::Axis::Twist), 10.0, start.twist_deg);
-  g[2] = sim::StageGeometry::rotaryTable(robot.axis(model::Axis::Knob), 10.0, start.knob_deg);
-  return g;
-}
 
 control::TrackedSensor toTracked(const sim::SimulatedSensorReading& r) {
   control::TrackedSensor s;
@@ -53,7 +41,7 @@ VirtualCathLab::VirtualCathLab(const config::AppConfig& cfg, const sim::PlantPar
             c.baud = cfg.robot.vxm_baud;
             return c;
           }(),
-          cfg.robot, stagesFor(cfg.robot, plant.start_handle), 0.0),
+          cfg.robot, sim::robotStages(cfg.robot, plant.start_handle), 0.0),
       power_on_handle_(plant.start_handle) {
   vxm_.feed("F", 0.0);  // on-line, no echo (the driver's first byte)
   stepPlant(0.0);
@@ -343,8 +331,8 @@ double lowerBound_s(const sim::CathLabPlant& plant, const config::AppConfig& cfg
       }
       if (residual > 0.5) continue;
       const double d_travel = (q.d1_mm - q0.d1_mm) / pp.translation.k1;
-      const double d_twist = (q.theta2_rad - q0.theta2_rad) / kDeg / pp.twist.k2;
-      const double d_knob = ((model::kHalfPi - q.theta3_rad) - (model::kHalfPi - q0.theta3_rad)) / kDeg / pp.knob.slope;
+      const double d_twist = (q.theta2_rad - q0.theta2_rad) / kDegToRad / pp.twist.k2;
+      const double d_knob = ((model::kHalfPi - q.theta3_rad) - (model::kHalfPi - q0.theta3_rad)) / kDegToRad / pp.knob.slope;
       const double t = std::max({std::abs(d_travel) / cfg.robot.axis(model::Axis::Travel).max_speed_units_s,
                                  std::abs(d_twist) / cfg.robot.axis(model::Axis::Twist).max_speed_units_s,
                                  std::abs(d_knob) / cfg.robot.axis(model::Axis::Knob).max_speed_units_s});
@@ -359,7 +347,7 @@ double lowerBound_s(const sim::CathLabPlant& plant, const config::AppConfig& cfg
 /// projected onto the wall they would cross (wall targets).
 std::vector<TargetSpec> addRandomTargets(sim::CathLabPlant& plant, int count, std::uint64_t seed, double t_s) {
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 17);
-  std::uniform_real_distribution<double> d1(-12.0, 22.0), twist(-kPi, kPi), defl(-70.0 * kDeg, 70.0 * kDeg);
+  std::uniform_real_distribution<double> d1(-12.0, 22.0), twist(-kPi, kPi), defl(-70.0 * kDegToRad, 70.0 * kDegToRad);
   const auto& pp = plant.params();
   const sim::EllipsoidChamber chamber(pp.chamber.semi_axes_mm);
   const double r_tip = pp.catheter.tip_radius_mm;

@@ -5,15 +5,13 @@
 #include <vector>
 
 #include "cathnav/app/nav_bench.hpp"
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/control/estimation.hpp"
 #include "cathnav/model/kinematics.hpp"
 #include "cathnav/model/statistics.hpp"
 
 namespace cathnav::app {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 struct Accumulator {
   std::vector<double> x, y, z, e;
@@ -42,7 +40,7 @@ class ModelExperiment {
       : cfg_(cfg), lab_(cfg, plant, o.seed) {
     calib_ = o.calibrate_on_plant ? lab_.calibrate(cfg.calibration) : calibrationFrom(cfg);
     grid_ = {cfg.controller.brute_force_step_deg, -kPi / 2.0, kPi / 2.0};
-    refine_ = {20, 2.0 * kDeg, 1e-6, 1e-3};
+    refine_ = {20, 2.0 * kDegToRad, 1e-6, 1e-3};
   }
 
   /// Moves the handle (axes on different units together), waits for '^', lets the catheter

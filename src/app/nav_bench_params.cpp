@@ -4,13 +4,9 @@
 #include <cmath>
 
 #include "cathnav/app/nav_bench.hpp"
+#include "cathnav/common/numbers.hpp"
 
 namespace cathnav::app {
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-}  // namespace
-
 model::CalibrationVectors calibrationFrom(const config::AppConfig& cfg) {
   model::CalibrationVectors v;
   v.v1_sensor = cfg.calibration.v1_mm;
@@ -45,12 +41,12 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
   // (3.8) over [−π/2, π/2]; the mirror rule of the estimator covers the other bend direction.
   p.grid = {k.brute_force_step_deg, -kPi / 2.0, kPi / 2.0};
   p.refine.max_iterations = 20;
-  p.refine.min_box_half_width_rad = 2.0 * kDeg;
+  p.refine.min_box_half_width_rad = 2.0 * kDegToRad;
   p.refine.step_tolerance_rad = 1e-6;
   p.refine.initial_damping = 1e-3;
 
   // The knob's deflection range bounds θ3 for the model IK.
-  const double max_deflection = std::min(kPi, k.actuation.knob_slope * (45.0 - k.actuation.knob_dead_zone_deg) * kDeg);
+  const double max_deflection = std::min(kPi, k.actuation.knob_slope * (45.0 - k.actuation.knob_dead_zone_deg) * kDegToRad);
   p.ik.dls = p.gains.dls;
   p.ik.bounds = {-k.workspace_radius_mm, k.workspace_radius_mm, -20.0, 20.0, kPi / 2.0 - max_deflection,
                  kPi / 2.0 + max_deflection};

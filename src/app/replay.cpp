@@ -1,6 +1,7 @@
 #include "cathnav/app/replay.hpp"
 
 #include "cathnav/app/safety_checks.hpp"
+#include "cathnav/common/text_format.hpp"
 
 #include <algorithm>
 #include <optional>
@@ -19,12 +20,6 @@
 
 namespace cathnav::app {
 namespace {
-
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
 
 /// A decision of either side, in the terms a motion_commands row can hold.
 struct Decision {
@@ -72,8 +67,8 @@ std::string describe(const std::vector<Decision>& ds) {
   for (const Decision& d : ds) {
     if (!s.empty()) s += "; ";
     if (d.move) {
-      s += "move #" + std::to_string(d.id) + " travel=" + num(d.target.x()) + " twist=" + num(d.target.y()) +
-           " knob=" + num(d.target.z());
+      s += "move #" + std::to_string(d.id) + " travel=" + formatNumber(d.target.x(), "%.10g") + " twist=" + formatNumber(d.target.y(), "%.10g") +
+           " knob=" + formatNumber(d.target.z(), "%.10g");
     } else {
       s += std::string("halt ") + d.halt;
     }

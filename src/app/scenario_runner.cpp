@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "cathnav/common/text_format.hpp"
+
 namespace cathnav::app {
 namespace {
 
@@ -11,11 +13,6 @@ namespace {
 // leaves it out and says so).
 constexpr double kUsableFrameWait_s = 1.0;
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
 
 /// Commands `pose` as a motorized set point and cycles until the navigator holds it.
 void holdPose(VirtualSession& s, const model::HandlePosition& pose, double timeout_s, const std::string& what) {
@@ -34,7 +31,7 @@ void holdPose(VirtualSession& s, const model::HandlePosition& pose, double timeo
   }, timeout_s);
   const control::NavStatus& st = s.navigator().status();
   if (!held || st.state != NavState::Holding) {
-    throw std::runtime_error("scenario: " + what + " not held within " + num(timeout_s) + " s (navigator " +
+    throw std::runtime_error("scenario: " + what + " not held within " + formatNumber(timeout_s) + " s (navigator " +
                              control::navStateName(st.state) + (st.message.empty() ? "" : ": " + st.message) + ")");
   }
 }
@@ -57,14 +54,14 @@ ScenarioResult runScenario(const config::AppConfig& cfg, const sim::PlantParams&
   so.meta["scenario.kind"] = session::scenarioKindName(spec.kind);
   so.meta["scenario.profile"] = session::scenarioProfileName(spec.profile);
   so.meta["scenario.repetitions"] = std::to_string(spec.repetitions);
-  so.meta["scenario.step"] = num(spec.step);
+  so.meta["scenario.step"] = formatNumber(spec.step);
   so.meta["scenario.steps_per_cycle"] = std::to_string(res.plan.stepsPerCycle());
-  so.meta["scenario.twist_amplitude_deg"] = num(spec.twist_amplitude_deg);
-  so.meta["scenario.knob_amplitude_deg"] = num(spec.knob_amplitude_deg);
-  so.meta["scenario.travel_amplitude_mm"] = num(spec.travel_amplitude_mm);
-  so.meta["scenario.start"] = num(start.travel_mm) + "," + num(start.twist_deg) + "," + num(start.knob_deg);
+  so.meta["scenario.twist_amplitude_deg"] = formatNumber(spec.twist_amplitude_deg);
+  so.meta["scenario.knob_amplitude_deg"] = formatNumber(spec.knob_amplitude_deg);
+  so.meta["scenario.travel_amplitude_mm"] = formatNumber(spec.travel_amplitude_mm);
+  so.meta["scenario.start"] = formatNumber(start.travel_mm) + "," + formatNumber(start.twist_deg) + "," + formatNumber(start.knob_deg);
   if (!o.condition.empty()) so.meta["condition"] = o.condition;
-  if (o.pressure_mmHg) so.meta["sim.pressure_mmHg"] = num(*o.pressure_mmHg);
+  if (o.pressure_mmHg) so.meta["sim.pressure_mmHg"] = formatNumber(*o.pressure_mmHg);
 
   VirtualSession s(cfg, plant, so);
   if (o.pressure_mmHg) s.lab().plant().setChamberPressure(*o.pressure_mmHg);

@@ -10,6 +10,8 @@
 #include <stdexcept>
 
 #include "cathnav/app/nav_bench.hpp"
+#include "cathnav/common/numbers.hpp"
+#include "cathnav/common/text_format.hpp"
 #include "cathnav/config/toml_reader.hpp"
 #include "cathnav/control/dls.hpp"
 #include "cathnav/control/estimation.hpp"
@@ -18,8 +20,6 @@
 namespace cathnav::app {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kDeg = model::kPi / 180.0;
 // The navigator's own rule for giving up on a warm start (3.9) and searching afresh (3.8).
 constexpr double kRefineGiveUpResidual_mm = 6.0;
 
@@ -27,13 +27,8 @@ const Eigen::Vector3d kNaN3 = Eigen::Vector3d::Constant(kNaN);
 
 double wrapToPi(double a) { return a - 2.0 * model::kPi * std::floor((a + model::kPi) / (2.0 * model::kPi)); }
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
 
-std::string vec(const Eigen::Vector3d& v) { return num(v.x()) + "," + num(v.y()) + "," + num(v.z()); }
+std::string vec(const Eigen::Vector3d& v) { return formatNumber(v.x()) + "," + formatNumber(v.y()) + "," + formatNumber(v.z()); }
 
 double parseDouble(const std::string& word, const std::string& text) {
   if (text.empty()) throw std::invalid_argument("nav_request: empty number in '" + word + "'");
@@ -103,7 +98,7 @@ void noOthers(const Words& w, std::initializer_list<const char*> allowed) {
 double pz(double v) { return v + 0.0; }
 
 std::string calibNumber(double v) {
-  std::string s = num(v);
+  std::string s = formatNumber(v);
   // TOML reads "4" as an integer; keep every element a float.
   if (s.find_first_of(".eEni") == std::string::npos) s += ".0";
   return s;
@@ -164,14 +159,14 @@ std::string encodeNavRequest(const NavRequest& r) {
              " on_tissue=" + (r.automatic.on_tissue ? "1" : "0") + " target=" + vec(r.automatic.target_tracker_mm);
     case K::MotorizedGoal: {
       std::string s = "motorized_goal";
-      if (r.motorized.travel_mm) s += " travel=" + num(*r.motorized.travel_mm);
-      if (r.motorized.twist_deg) s += " twist=" + num(*r.motorized.twist_deg);
-      if (r.motorized.knob_deg) s += " knob=" + num(*r.motorized.knob_deg);
+      if (r.motorized.travel_mm) s += " travel=" + formatNumber(*r.motorized.travel_mm);
+      if (r.motorized.twist_deg) s += " twist=" + formatNumber(*r.motorized.twist_deg);
+      if (r.motorized.knob_deg) s += " knob=" + formatNumber(*r.motorized.knob_deg);
       return s;
     }
-    case K::Jog: return std::string("jog axis=") + model::axisName(r.jog.axis) + " velocity=" + num(r.jog.velocity_units_s);
+    case K::Jog: return std::string("jog axis=") + model::axisName(r.jog.axis) + " velocity=" + formatNumber(r.jog.velocity_units_s);
     case K::Assisted:
-      return "assisted direction=" + vec(r.assisted.direction_falcon) + " t=" + num(r.assisted.timestamp_s);
+      return "assisted direction=" + vec(r.assisted.direction_falcon) + " t=" + formatNumber(r.assisted.timestamp_s);
     case K::Finish: return "finish";
     case K::MarkUndo: return "mark_undo";
     case K::StartUndo: return "start_undo";
@@ -434,7 +429,7 @@ void NavigationCycle::estimate(const control::TrackerFrame& frame, session::Cont
   model::ShaftJoints q = r.q;
   const double defl_map = model::kHalfPi - core_.navigator().actuationMaps().shaft().theta3_rad;
   const double defl_est = model::kHalfPi - q.theta3_rad;
-  if (std::abs(defl_map) > 3.0 * kDeg && std::abs(defl_est) > 3.0 * kDeg && (defl_map > 0.0) != (defl_est > 0.0)) {
+  if (std::abs(defl_map) > 3.0 * kDegToRad && std::abs(defl_est) > 3.0 * kDegToRad && (defl_map > 0.0) != (defl_est > 0.0)) {
     q = model::mirrorConfiguration(q);
   }
   const double ref = have_q_ ? q_.theta2_rad : 0.0;

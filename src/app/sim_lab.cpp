@@ -3,11 +3,6 @@
 namespace cathnav::app {
 
 namespace {
-std::array<sim::StageGeometry, 3> stagesFor(const model::RobotParams& robot, const model::HandlePosition& start) {
-  return {sim::StageGeometry::linear(robot.axis(model::Axis::Travel), 254.0, 0.5, start.travel_mm),
-          sim::StageGeometry::rotaryTable(robot.axis(model::Axis::Twist), 10.0, start.twist_deg),
-          sim::StageGeometry::rotaryTable(robot.axis(model::Axis::Knob), 10.0, start.knob_deg)};
-}
 /// The rotary stages power up at their zero-reference switch edge (handle 0), as cathnav-sim's
 /// do; the catheter is placed with its knob and twist there.
 PtyCathLabOptions withRotariesAtZero(PtyCathLabOptions o) {
@@ -36,7 +31,7 @@ PtyCathLab::PtyCathLab(const config::AppConfig& cfg, PtyCathLabOptions options, 
       options_(withRotariesAtZero(std::move(options))),
       robot_(cfg.robot),
       plant_(options_.plant, options_.seed),
-      vxm_(sim::VxmConfig::forRobot(cfg.robot), cfg.robot, stagesFor(cfg.robot, options_.plant.start_handle), clock.now_s()),
+      vxm_(sim::VxmConfig::forRobot(cfg.robot), cfg.robot, sim::robotStages(cfg.robot, options_.plant.start_handle), clock.now_s()),
       vxm_runner_(vxm_, clock),
       motion_(vxm_runner_, vxm_) {
   vxm_.setFaults(options_.faults);

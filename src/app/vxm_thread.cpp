@@ -1,5 +1,6 @@
 #include "cathnav/common/realtime.hpp"
 #include "cathnav/app/vxm_thread.hpp"
+#include "cathnav/common/text_format.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -14,11 +15,6 @@ using model::Axis;
 using Outcome = RobotMoveResult::Outcome;
 
 namespace {
-std::string fmt(double v, const char* f = "%.3g") {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 }  // namespace
 
 const char* robotMoveOutcomeName(Outcome o) {
@@ -150,7 +146,7 @@ void VxmThread::deviceFailed(const std::string& what) {
   logEvent(EventSeverity::Fault, EventCode::RobotLinkError, robot_.name() + ": " + what);
   if (policy_.onError(clock_.now_s(), what) == ErrorOutcome::StayDown) {
     logEvent(EventSeverity::Fault, EventCode::RobotDown,
-             robot_.name() + " failed again within " + fmt(policy_.repeatWindow_s()) +
+             robot_.name() + " failed again within " + formatNumber(policy_.repeatWindow_s(), "%.3g") +
                  " s: it stays down until the operator resets it (" + what + ")");
     publish();
     return;
@@ -246,8 +242,8 @@ void VxmThread::homeAll() {
   needs_homing_ = false;
   ++state_.homing_count;
   logEvent(EventSeverity::Info, EventCode::HomingDone,
-           "homed: travel " + fmt(state_.commanded.travel_mm, "%.2f") + " mm, twist " + fmt(state_.commanded.twist_deg, "%.2f") +
-               "°, knob " + fmt(state_.commanded.knob_deg, "%.2f") + "°");
+           "homed: travel " + formatNumber(state_.commanded.travel_mm, "%.2f") + " mm, twist " + formatNumber(state_.commanded.twist_deg, "%.2f") +
+               "°, knob " + formatNumber(state_.commanded.knob_deg, "%.2f") + "°");
   publish();
 }
 
@@ -290,8 +286,8 @@ bool VxmThread::gateAllows(const QueuedMotion& cmd, std::string& why) const {
   for (Axis a : model::kAllAxes) {
     const double v = model::handleValue(cmd.command.target, a);
     if (cmd.command.moves(a) && !(std::isfinite(v) && options_.robot.axis(a).withinLimits(v))) {
-      why = std::string(model::axisName(a)) + " target " + fmt(v) + " outside [" + fmt(options_.robot.axis(a).min_units) + ", " +
-            fmt(options_.robot.axis(a).max_units) + "]";
+      why = std::string(model::axisName(a)) + " target " + formatNumber(v, "%.3g") + " outside [" + formatNumber(options_.robot.axis(a).min_units, "%.3g") + ", " +
+            formatNumber(options_.robot.axis(a).max_units, "%.3g") + "]";
       return false;
     }
   }

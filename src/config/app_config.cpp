@@ -176,24 +176,35 @@ AppConfig appConfigFromToml(TomlReader& r) {
   }
   // [devices] is optional too: without it every port comes from the command line or the dialog.
   if (r.has("devices")) {
-    auto port = [&](const char* key) {
-      const std::string k = std::string("devices.") + key;
-      std::string v = r.string(k);
-      if (!v.empty() && v.front() != '/') {
-        throw ConfigError(r.fileName() + ": key '" + k + "': '" + v +
-                          "' is not an absolute device path (e.g. /dev/ttyUSB0; \"\" leaves it to the command line)");
-      }
-      return v;
-    };
-    c.devices.aurora_port = port("aurora_port");
-    c.devices.vxm_port = port("vxm_port");
-    c.devices.encoder_port = port("encoder_port");
-    if (!c.devices.aurora_port.empty() && c.devices.aurora_port == c.devices.vxm_port) {
-      throw ConfigError(r.fileName() + ": keys 'devices.aurora_port' and 'devices.vxm_port' name the same device");
+    c.devices.aurora_port = r.string("devices.aurora_port");
+    c.devices.vxm_port = r.string("devices.vxm_port");
+    c.devices.encoder_port = r.string("devices.encoder_port");
+    if (const auto problem = devicePortsProblem(c.devices, false)) {
+      throw ConfigError(r.fileName() + ": key 'devices." + problem->key + "': " + problem->message +
+                        " (\"\" leaves the port to the command line)");
     }
   }
   r.finish();
   return c;
+}
+
+std::optional<PortProblem> devicePortsProblem(const DevicesConfig& p, bool require_aurora_and_vxm) {
+  if (require_aurora_and_vxm && p.aurora_port.empty()) return PortProblem{"aurora_port", "the Aurora's port is not chosen"};
+  if (require_aurora_and_vxm && p.vxm_port.empty()) return PortProblem{"vxm_port", "the VXM's port is not chosen"};
+  const std::pair<const char*, const std::string*> ports[] = {
+      {"aurora_port", &p.aurora_port}, {"vxm_port", &p.vxm_port}, {"encoder_port", &p.encoder_port}};
+  for (const auto& [key, port] : ports) {
+    if (!port->empty() && port->front() != '/') {
+      return PortProblem{key, "'" + *port + "' is not an absolute device path (e.g. /dev/ttyUSB0)"};
+    }
+  }
+  if (!p.aurora_port.empty() && p.aurora_port == p.vxm_port) {
+    return PortProblem{"vxm_port", "the Aurora and the VXM cannot share a port: both name the same device " + p.vxm_port};
+  }
+  if (!p.encoder_port.empty() && (p.encoder_port == p.aurora_port || p.encoder_port == p.vxm_port)) {
+    return PortProblem{"encoder_port", "the encoder interface cannot share a port with the Aurora or the VXM (" + p.encoder_port + ")"};
+  }
+  return std::nullopt;
 }
 
 AppConfig loadAppConfig(const std::string& path) {

@@ -3,16 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cathnav/common/numbers.hpp"
 #include "param_checks.hpp"
 
 namespace cathnav::control {
 
-namespace {
-constexpr double kDegToRad = detail::kDegToRad;
-constexpr double kRadToDeg = detail::kRadToDeg;
-constexpr double kHalfPi = detail::kPi / 2.0;
-
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Knob

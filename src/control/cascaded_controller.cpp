@@ -4,10 +4,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "cathnav/common/numbers.hpp"
+
 namespace cathnav::control {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 void require(bool ok, const char* field, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("CascadedGains.") + field + ": " + what);

@@ -5,20 +5,11 @@
 
 #include <Eigen/Geometry>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/model/kinematics.hpp"
 #include "param_checks.hpp"
 
 namespace cathnav::control {
-
-namespace {
-constexpr double kPi = detail::kPi;
-constexpr double kTwoPi = 2.0 * kPi;
-
-double wrapToPi(double a) {
-  a = std::remainder(a, kTwoPi);  // (−π, π]
-  return a;
-}
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // Differential

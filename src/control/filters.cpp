@@ -4,12 +4,12 @@
 #include <stdexcept>
 #include <utility>
 
+#include "cathnav/common/numbers.hpp"
 #include "param_checks.hpp"
 
 namespace cathnav::control {
 
 namespace {
-constexpr double kPi = detail::kPi;
 
 void requireBelowNyquist(double f, double fs, const char* field) {
   detail::requirePositive(fs, "sample_rate_hz");

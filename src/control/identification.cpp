@@ -4,12 +4,12 @@
 #include <cmath>
 #include <string>
 
+#include "cathnav/common/numbers.hpp"
 #include "param_checks.hpp"
 
 namespace cathnav::control {
 
 namespace {
-constexpr double kHalfPi = detail::kPi / 2.0;
 int sign(MotionDirection d) { return static_cast<int>(d); }
 MotionDirection directionOf(double delta) { return delta > 0.0 ? MotionDirection::Positive : MotionDirection::Negative; }
 }  // namespace

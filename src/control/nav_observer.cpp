@@ -4,10 +4,10 @@
 #include <cmath>
 #include <vector>
 
+#include "cathnav/common/numbers.hpp"
+
 namespace cathnav::control {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool usable(const TrackedSensor& s, double max_rms) {
   return s.valid && s.pose.position_mm.allFinite() && s.pose.orientation.coeffs().allFinite() &&

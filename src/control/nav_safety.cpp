@@ -4,10 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cathnav/common/numbers.hpp"
+
 namespace cathnav::control {
 namespace {
-
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 bool finite(const model::HandlePosition& h) {
   return std::isfinite(h.travel_mm) && std::isfinite(h.twist_deg) && std::isfinite(h.knob_deg);

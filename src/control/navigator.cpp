@@ -5,13 +5,12 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/model/kinematics.hpp"
 
 namespace cathnav::control {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 // The largest fit residual cathnavMove treats as model error (nominal L and d7 against the
 // catheter's, flow and pressure bending: about 1–2 mm); beyond it the fit, not the model, is off.
 constexpr double kMaxCorrectedResidualMm = 3.0;
@@ -38,7 +37,6 @@ std::array<int, 3> compactPhases(std::array<int, 3> phase) {
   return out;
 }
 
-double wrapToPi(double a) { return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi)); }
 
 }  // namespace
 
@@ -469,8 +467,8 @@ TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& q
   for (const auto& q : qs) {
     const Eigen::Matrix3d J = model::positionJacobian(catheter_, q);
     s[0] = std::max(s[0], J.col(0).norm() * k1);
-    s[1] = std::max(s[1], J.col(1).norm() * k2 * kDeg);
-    s[2] = std::max(s[2], J.col(2).norm() * ap.slope * kDeg);
+    s[1] = std::max(s[1], J.col(1).norm() * k2 * kDegToRad);
+    s[2] = std::max(s[2], J.col(2).norm() * ap.slope * kDegToRad);
   }
   // The model is not the catheter (length, slopes): a margin keeps the bound an upper bound.
   for (double& v : s) v *= 1.3;
@@ -516,7 +514,7 @@ model::ShaftJoints Navigator::onMapBranch(model::ShaftJoints q) const {
   // the handle maps (and hence the joint increments) refer to.
   const double defl_map = model::kHalfPi - maps_.shaft().theta3_rad;
   const double defl_est = model::kHalfPi - q.theta3_rad;
-  if (std::abs(defl_map) > 3.0 * kDeg && std::abs(defl_est) > 3.0 * kDeg && (defl_map > 0.0) != (defl_est > 0.0)) {
+  if (std::abs(defl_map) > 3.0 * kDegToRad && std::abs(defl_est) > 3.0 * kDegToRad && (defl_map > 0.0) != (defl_est > 0.0)) {
     q = model::mirrorConfiguration(q);
   }
   const double ref = estimate_valid_ ? q_est_.theta2_rad : 0.0;
@@ -547,7 +545,7 @@ void Navigator::identify(const model::ShaftJoints& q) {
   if (!params_.identify_online || !twist_id_ || !knob_id_) return;
   const auto& h = robot_state_.position;
   // θ2 is only observable when the tip is well off the shaft axis.
-  if (std::abs(model::radialReach(catheter_, q.theta3_rad)) >= 8.0) twist_id_->addSample(h.twist_deg, q.theta2_rad / kDeg);
+  if (std::abs(model::radialReach(catheter_, q.theta3_rad)) >= 8.0) twist_id_->addSample(h.twist_deg, q.theta2_rad / kDegToRad);
   knob_id_->addSample(h.knob_deg, q.theta3_rad);
   ActuationParams p = params_.actuation;
   p.translation = maps_.translation().params();

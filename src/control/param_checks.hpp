@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "cathnav/common/numbers.hpp"
+
 namespace cathnav::control::detail {
 
 [[noreturn]] inline void badParam(const char* field, const std::string& why, double value) {
@@ -33,8 +35,8 @@ inline void requireLess(double lo, double hi, const char* lo_field, const char* 
   if (!(lo < hi)) badParam(lo_field, std::string("must be < ") + hi_field + " = " + std::to_string(hi), lo);
 }
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
-constexpr double kRadToDeg = 180.0 / kPi;
+using cathnav::kDegToRad;
+using cathnav::kPi;
+using cathnav::kRadToDeg;
 
 }  // namespace cathnav::control::detail

@@ -11,15 +11,6 @@
 namespace cathnav::sim {
 namespace {
 
-constexpr std::size_t kMaxLine = 128;
-
-std::vector<std::string> words(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> w;
-  for (std::string s; in >> s;) w.push_back(s);
-  return w;
-}
-
 bool toInt(const std::string& s, long long& v) {
   char* end = nullptr;
   errno = 0;
@@ -40,7 +31,7 @@ void EncoderLineEmulator::onByte(char c, double t_s) {
     line_.clear();
     return;
   }
-  if (line_.size() < kMaxLine) line_.push_back(c);
+  if (line_.size() < lineproto::kMaxLine) line_.push_back(c);
 }
 
 void EncoderLineEmulator::send(const std::string& body, double t_s) {
@@ -57,7 +48,7 @@ std::string EncoderLineEmulator::positionBody(double t_s) {
 }
 
 void EncoderLineEmulator::execute(const std::string& line, double t_s) {
-  const auto w = words(line);
+  const auto w = lineproto::words(line);
   if (w.empty()) return;
   const std::string& cmd = w[0];
   long long a = 0, b = 0;

@@ -10,19 +10,6 @@
 #include "cathnav/sim/line_protocol.hpp"
 
 namespace cathnav::sim {
-namespace {
-
-constexpr std::size_t kMaxLine = 128;
-
-std::vector<std::string> words(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> w;
-  for (std::string s; in >> s;) w.push_back(s);
-  return w;
-}
-
-}  // namespace
-
 Input3dLineEmulator::Input3dLineEmulator(Input3dSource& source, double power_on_s)
     : SerialDeviceBase(0), source_(source), power_on_s_(power_on_s) {}
 
@@ -34,7 +21,7 @@ void Input3dLineEmulator::onByte(char c, double t_s) {
     line_.clear();
     return;
   }
-  if (line_.size() < kMaxLine) line_.push_back(c);
+  if (line_.size() < lineproto::kMaxLine) line_.push_back(c);
 }
 
 void Input3dLineEmulator::send(const std::string& body, double t_s) {
@@ -50,7 +37,7 @@ std::string Input3dLineEmulator::sampleBody(double t_s) {
 }
 
 void Input3dLineEmulator::execute(const std::string& line, double t_s) {
-  const auto w = words(line);
+  const auto w = lineproto::words(line);
   if (w.empty()) return;
   if (w[0] == "START" && w.size() <= 2) {
     double hz = std::min(1000.0, source_.maxRateHz());

@@ -1,6 +1,7 @@
 #include "cathnav/sim/plant.hpp"
 
 #include "cathnav/anatomy/mesh_io.hpp"
+#include "cathnav/common/numbers.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,6 @@
 namespace cathnav::sim {
 
 namespace {
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 Eigen::Isometry3d isometry(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <random>
 
+#include "cathnav/common/numbers.hpp"
+
+
 namespace cathnav::sim {
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586476925;
 
 Eigen::Vector3d unitOrZero(const Eigen::Vector3d& v) {
   const double n = v.norm();

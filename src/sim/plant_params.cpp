@@ -5,13 +5,12 @@
 #include <cmath>
 #include <string>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/config/toml_reader.hpp"
 
 namespace cathnav::sim {
 
 namespace {
-
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 [[noreturn]] void fail(const config::TomlReader& r, const std::string& key, const std::string& what) {
   throw config::ConfigError(r.fileName() + ": key '" + key + "': " + what);

@@ -4,11 +4,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "cathnav/common/numbers.hpp"
+
+
 namespace cathnav::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 const double kInvSqrt3 = 1.0 / std::sqrt(3.0);
 
 Eigen::Quaterniond rotationFromVector(const Eigen::Vector3d& v_rad) {

@@ -4,11 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace cathnav::sim {
+#include "cathnav/common/numbers.hpp"
 
-namespace {
-constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-}
+
+namespace cathnav::sim {
 
 PlayOperator::PlayOperator(double base_half_width, double growth) : h0_(base_half_width), beta_(growth) {
   if (!(h0_ >= 0.0) || !(beta_ >= 0.0) || !(beta_ < 1.0)) {

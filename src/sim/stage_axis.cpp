@@ -37,6 +37,13 @@ StageGeometry StageGeometry::rotaryTable(const model::AxisParams& axis, double z
   return g;
 }
 
+std::array<StageGeometry, 3> robotStages(const model::RobotParams& robot, const model::HandlePosition& start) {
+  const auto& travel = robot.axis(model::Axis::Travel);
+  return {StageGeometry::linear(travel, travel.max_units - travel.min_units, 0.5, start.travel_mm),
+          StageGeometry::rotaryTable(robot.axis(model::Axis::Twist), 10.0, start.twist_deg),
+          StageGeometry::rotaryTable(robot.axis(model::Axis::Knob), 10.0, start.knob_deg)};
+}
+
 StageAxis::StageAxis(model::Axis axis, const model::AxisParams& params, const StageGeometry& geometry)
     : axis_(axis), params_(params), geometry_(geometry), anchor_steps_(geometry.initial_steps) {
   if (geometry_.rotary && (geometry_.steps_per_table_rev <= 0 || geometry_.home_zone_steps < 0 ||

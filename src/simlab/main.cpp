@@ -228,10 +228,7 @@ int runLab(const LabOptions& o) {
     return 2;
   }
   const model::HandlePosition start = plant_params.start_handle;
-  const std::array<sim::StageGeometry, 3> stages{
-      sim::StageGeometry::linear(robot.axis(model::Axis::Travel), 254.0, 0.5, start.travel_mm),
-      sim::StageGeometry::rotaryTable(robot.axis(model::Axis::Twist), 10.0, start.twist_deg),
-      sim::StageGeometry::rotaryTable(robot.axis(model::Axis::Knob), 10.0, start.knob_deg)};
+  const std::array<sim::StageGeometry, 3> stages = sim::robotStages(robot, start);
   sim::VxmConfig vxm_config = sim::VxmConfig::forRobot(robot);
   if (o.vxm_lockup) vxm_config.policy = sim::ViolationPolicy::LockUp;
   sim::VxmPair vxm(vxm_config, robot, stages, clock.now_s());

@@ -51,6 +51,9 @@ TEST(DevicesConfig, ARelativePathTheSamePortTwiceAMissingKeyOrAnUnknownKeyIsALoa
               HasSubstr("devices.aurora_port"));
   EXPECT_THAT(loadError(withDevices("[devices]\naurora_port = \"/dev/ttyUSB0\"\nvxm_port = \"/dev/ttyUSB0\"\nencoder_port = \"\"\n")),
               HasSubstr("same device"));
+  // The encoder may not share a port either: the same rule as the connection dialog's.
+  EXPECT_THAT(loadError(withDevices("[devices]\naurora_port = \"/dev/ttyUSB0\"\nvxm_port = \"/dev/ttyUSB1\"\nencoder_port = \"/dev/ttyUSB1\"\n")),
+              HasSubstr("'devices.encoder_port': the encoder interface cannot share a port"));
   EXPECT_THAT(loadError(withDevices("[devices]\naurora_port = \"/dev/ttyUSB0\"\nvxm_port = \"\"\n")),
               HasSubstr("devices.encoder_port"));
   EXPECT_THAT(loadError(withDevices("[devices]\naurora_port = \"\"\nvxm_port = \"\"\nencoder_port = \"\"\nvxm_baud = 9600\n")),

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/control/cascaded_controller.hpp"
 #include "cathnav/control/nav_observer.hpp"
 #include "cathnav/model/kinematics.hpp"
@@ -13,7 +14,6 @@ using namespace cathnav;
 using namespace cathnav::control;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 CascadedGains gains(double kt, double kj, double ki) {
   CascadedGains g;
@@ -66,7 +66,7 @@ TEST(CascadedController, IntegralTermAccumulatesAndIsClamped) {
 TEST(CascadedController, LinearHandleGainsMapJointStepsToTheThreeAxes) {
   const ActuationParams a = navtest::nominalActuation();  // k1 = 1, k2 = 1, knob slope 2.5
   const model::HandlePosition h0{100.0, 10.0, 20.0};
-  const auto h = CascadedController::handleTargetLinear(h0, a, Eigen::Vector3d(2.0, 5.0 * kDeg, -10.0 * kDeg));
+  const auto h = CascadedController::handleTargetLinear(h0, a, Eigen::Vector3d(2.0, 5.0 * kDegToRad, -10.0 * kDegToRad));
   EXPECT_NEAR(h.travel_mm, 102.0, 1e-12);
   EXPECT_NEAR(h.twist_deg, 15.0, 1e-12);
   EXPECT_NEAR(h.knob_deg, 24.0, 1e-12);  // more deflection (θ3 down) = knob up, 10°/2.5
@@ -79,13 +79,13 @@ TEST(CascadedController, MapsCompensateTheKnobBacklashOnAReversal) {
   maps.update({127.0, 0.0, 30.0});  // a 30° stroke upward
   const double theta3 = maps.shaft().theta3_rad;
   // Ask for 5° less deflection: the knob must first take up (1 − k3)·30° = 6° of play.
-  const auto h = CascadedController::handleTarget(maps, Eigen::Vector3d(0.0, 0.0, 5.0 * kDeg));
+  const auto h = CascadedController::handleTarget(maps, Eigen::Vector3d(0.0, 0.0, 5.0 * kDegToRad));
   EXPECT_NEAR(30.0 - h.knob_deg, 6.0 + 5.0 / 2.5, 1e-9);
-  const auto linear = CascadedController::handleTargetLinear({127.0, 0.0, 30.0}, a, Eigen::Vector3d(0.0, 0.0, 5.0 * kDeg));
+  const auto linear = CascadedController::handleTargetLinear({127.0, 0.0, 30.0}, a, Eigen::Vector3d(0.0, 0.0, 5.0 * kDegToRad));
   EXPECT_NEAR(30.0 - linear.knob_deg, 2.0, 1e-12);
   HandleActuation check = maps;
   check.update(h);
-  EXPECT_NEAR(check.shaft().theta3_rad, theta3 + 5.0 * kDeg, 1e-9);
+  EXPECT_NEAR(check.shaft().theta3_rad, theta3 + 5.0 * kDegToRad, 1e-9);
 }
 
 TEST(CascadedController, RejectsGainsOutsideTheirRanges) {
@@ -123,13 +123,13 @@ TrackerFrame frameAt(double t, double phi, double theta3, const Eigen::Vector3d&
 
 TEST(ShaftObserver, TheBaseSensorsTwistIsRemovedSoTheBendingPlaneTurnsInF) {
   ShaftObserver obs(navtest::FakeCathLab::calibration());
-  const double theta3 = 40 * kDeg;
+  const double theta3 = 40 * kDegToRad;
   ASSERT_TRUE(obs.ingest(frameAt(0.0, 0.0, theta3, Eigen::Vector3d::Zero())));
   const Eigen::Vector3d tip0 = obs.latest()->tip_F;
   // 540° of twist in steps: the tip turns about z in F by the same angle, the twist is unwrapped.
   double phi = 0.0;
   for (int k = 1; k <= 108; ++k) {
-    phi = k * 5.0 * kDeg;
+    phi = k * 5.0 * kDegToRad;
     ASSERT_TRUE(obs.ingest(frameAt(0.025 * k, phi, theta3, Eigen::Vector3d::Zero())));
   }
   EXPECT_NEAR(obs.latest()->twist_rad, 3.0 * M_PI, 1e-9);

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/control/navigator.hpp"
 #include "nav_test_support.hpp"
 
@@ -14,8 +15,6 @@ using navtest::cycle;
 using navtest::FakeCathLab;
 
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 Navigator makeNavigator(ControllerKind kind, const FakeCathLab& lab) {
   return Navigator(navtest::navParams(kind), FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
@@ -51,7 +50,7 @@ TEST(Navigator, CathNavReachesAReferenceTargetAndHolds) {
   FakeCathLab lab;
   Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
   warmUp(lab, nav);
-  const Eigen::Vector3d target = reachableTarget(lab, 8.0, 40 * kDeg, -25 * kDeg);
+  const Eigen::Vector3d target = reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad);
   lab.setReferenceTracker(target);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
@@ -84,7 +83,7 @@ TEST(Navigator, WhenTheModelIsShorterThanTheCatheter_CathNavStillArrivesWithoutD
   lab.setTrueCatheter({52.0, 5.0, 1.17});
   Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
   warmUp(lab, nav);
-  const Eigen::Vector3d target = reachableTarget(lab, -6.0, 25 * kDeg, -15 * kDeg);
+  const Eigen::Vector3d target = reachableTarget(lab, -6.0, 25 * kDegToRad, -15 * kDegToRad);
   lab.setReferenceTracker(target);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
@@ -100,7 +99,7 @@ TEST(Navigator, BaselineFollowsTheThesisStepsOneAxisAtATime) {
   FakeCathLab lab;
   Navigator nav = makeNavigator(ControllerKind::Baseline, lab);
   warmUp(lab, nav);
-  const Eigen::Vector3d target = reachableTarget(lab, 5.0, 30 * kDeg, -15 * kDeg);
+  const Eigen::Vector3d target = reachableTarget(lab, 5.0, 30 * kDegToRad, -15 * kDegToRad);
   lab.setReferenceTracker(target);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
@@ -126,7 +125,7 @@ TEST(Navigator, OnTissueTargetsAreApproachedWithTheStandoff) {
   Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
   warmUp(lab, nav);
   const Eigen::Vector3d start_tip = lab.tipTracker();
-  const Eigen::Vector3d target = reachableTarget(lab, 6.0, 20 * kDeg, -20 * kDeg);
+  const Eigen::Vector3d target = reachableTarget(lab, 6.0, 20 * kDegToRad, -20 * kDegToRad);
   lab.setReferenceTracker(target);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, true});
@@ -144,7 +143,7 @@ TEST(Navigator, TypedTargetsInTheTrackerFrameAreReached) {
   FakeCathLab lab;
   Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
   warmUp(lab, nav);
-  const Eigen::Vector3d target = reachableTarget(lab, -6.0, -30 * kDeg, -10 * kDeg);
+  const Eigen::Vector3d target = reachableTarget(lab, -6.0, -30 * kDegToRad, -10 * kDegToRad);
   lab.setReferenceValid(false);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::TypedPoint, target, false});
@@ -168,7 +167,7 @@ void driveInto(NavState s, FakeCathLab& lab, Navigator& nav) {
       break;
     case NavState::Navigating:
       nav.setMode(NavMode::Automatic);
-      lab.setReferenceTracker(reachableTarget(lab, 10.0, 60 * kDeg, -30 * kDeg));
+      lab.setReferenceTracker(reachableTarget(lab, 10.0, 60 * kDegToRad, -30 * kDegToRad));
       nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
       runUntil(lab, nav, [&] { return lab.busy(); }, 2.0);
       break;
@@ -178,7 +177,7 @@ void driveInto(NavState s, FakeCathLab& lab, Navigator& nav) {
       break;
     case NavState::Stalled: {
       nav.setMode(NavMode::Automatic);
-      lab.setReferenceTracker(reachableTarget(lab, 10.0, 0.0, -30 * kDeg));
+      lab.setReferenceTracker(reachableTarget(lab, 10.0, 0.0, -30 * kDegToRad));
       lab.freezeTip(true);
       nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
       runUntil(lab, nav, [&] { return nav.state() == NavState::Stalled; }, 60.0);
@@ -441,7 +440,7 @@ TEST(Navigator, UndoAfterAutomaticNavigationReturnsToTheStartPose) {
   warmUp(lab, nav);
   const model::HandlePosition start = lab.handle();
   nav.markUndoStart();
-  lab.setReferenceTracker(reachableTarget(lab, 8.0, 50 * kDeg, -20 * kDeg));
+  lab.setReferenceTracker(reachableTarget(lab, 8.0, 50 * kDegToRad, -20 * kDegToRad));
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
   ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0));
@@ -457,7 +456,7 @@ TEST(Navigator, WhenTheTipIsStuck_ItBacksOffBoundedTimesThenReportsStalled) {
   FakeCathLab lab;
   Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
   warmUp(lab, nav);
-  lab.setReferenceTracker(reachableTarget(lab, 12.0, 0.0, -30 * kDeg));
+  lab.setReferenceTracker(reachableTarget(lab, 12.0, 0.0, -30 * kDegToRad));
   lab.freezeTip(true);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
@@ -484,7 +483,7 @@ TEST(Navigator, BaselineStopsWithoutRecoveryWhenStuck) {
   FakeCathLab lab;
   Navigator nav = makeNavigator(ControllerKind::Baseline, lab);
   warmUp(lab, nav);
-  lab.setReferenceTracker(reachableTarget(lab, 12.0, 0.0, -30 * kDeg));
+  lab.setReferenceTracker(reachableTarget(lab, 12.0, 0.0, -30 * kDegToRad));
   lab.freezeTip(true);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});

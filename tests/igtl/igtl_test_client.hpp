@@ -16,7 +16,18 @@
 #include <igtlStatusMessage.h>
 #include <igtlTransformMessage.h>
 
+#include "cathnav/model/calibration.hpp"
+
 namespace cathnav::igtl::testing {
+
+/// The calibration vectors the OpenIGTLink tests stream with (coils 1.65 mm off the shaft axis).
+inline model::CalibrationVectors shaftCalibration() {
+  model::CalibrationVectors v;
+  v.v1_sensor = {0.0, -1.65, 4.0};
+  v.v4_sensor = {0.0, -1.65, -4.0};
+  v.v6_sensor = {0.0, -1.65, 9.0};
+  return v;
+}
 
 /// Polls `done` every 2 ms until it holds or `timeout_s` passes; returns whether it held.
 inline bool waitUntil(const std::function<bool()>& done, double timeout_s = 5.0) {

@@ -38,13 +38,6 @@ class RecordingSink {
   std::vector<app::NavRequest> requests_;
 };
 
-model::CalibrationVectors calibration() {
-  model::CalibrationVectors v;
-  v.v1_sensor = {0.0, -1.65, 4.0};
-  v.v4_sensor = {0.0, -1.65, -4.0};
-  v.v6_sensor = {0.0, -1.65, 9.0};
-  return v;
-}
 
 app::PoseFrame frameWithTipAt(const Eigen::Vector3d& p, double t_s, std::uint32_t number) {
   app::PoseFrame f;
@@ -79,7 +72,7 @@ struct ServerFixture : ::testing::Test {
     o.port = 0;
     o.unix_minus_clock_s = kUnixMinusClock;
     o.min_target_interval_s = 0.0;
-    server = std::make_unique<cig::IgtlServer>(frames, status, calibration(),
+    server = std::make_unique<cig::IgtlServer>(frames, status, cig::testing::shaftCalibration(),
                                                 [this](const app::NavRequest& r) { sink(r); }, log, clock, o);
     server->start();
     ASSERT_GT(server->port(), 0);
@@ -111,7 +104,7 @@ TEST_F(ServerFixture, AClientReceivesTipToTrackerMatchingThePublishedFrameWithIt
   ASSERT_TRUE(m.has_value());
   EXPECT_TRUE(m->crc_ok);
   const auto& tip = f.sensor(app::SensorRole::Tip).pose;
-  const Eigen::Vector3d o6 = tip.position_mm + tip.orientation.toRotationMatrix() * calibration().v6_sensor;
+  const Eigen::Vector3d o6 = tip.position_mm + tip.orientation.toRotationMatrix() * cig::testing::shaftCalibration().v6_sensor;
   EXPECT_NEAR((m->matrix.block<3, 1>(0, 3) - o6).norm(), 0.0, 1e-3);  // float32 on the wire
   EXPECT_NEAR((m->matrix.block<3, 3>(0, 0) - tip.orientation.toRotationMatrix()).norm(), 0.0, 1e-6);
   EXPECT_NEAR(m->time_s, kUnixMinusClock + 321.125, 1e-6);
@@ -279,10 +272,10 @@ TEST(IgtlServer, APortAlreadyInUseIsAClearStartError) {
   SteadyClock clock;
   cig::IgtlServerOptions o;
   o.port = 0;
-  cig::IgtlServer first(frames, status, calibration(), [](const app::NavRequest&) {}, log, clock, o);
+  cig::IgtlServer first(frames, status, cig::testing::shaftCalibration(), [](const app::NavRequest&) {}, log, clock, o);
   first.start();
   o.port = first.port();
-  cig::IgtlServer second(frames, status, calibration(), [](const app::NavRequest&) {}, log, clock, o);
+  cig::IgtlServer second(frames, status, cig::testing::shaftCalibration(), [](const app::NavRequest&) {}, log, clock, o);
   try {
     second.start();
     FAIL() << "second server on the same port started";
@@ -301,7 +294,7 @@ TEST(IgtlServer, TargetsArrivingFasterThanTheMinimumIntervalCoalesceToTheNewest)
   o.port = 0;
   o.accept_targets = true;
   o.min_target_interval_s = 1.0;
-  cig::IgtlServer server(frames, status, calibration(), [&](const app::NavRequest& r) { sink(r); }, log, clock, o);
+  cig::IgtlServer server(frames, status, cig::testing::shaftCalibration(), [&](const app::NavRequest& r) { sink(r); }, log, clock, o);
   app::ControlStatus s;
   s.nav.mode = control::NavMode::Automatic;
   status.publish(s);

@@ -10,20 +10,13 @@
 #include <igtlTransformMessage.h>
 
 #include "cathnav/igtl/stream_messages.hpp"
+#include "igtl/igtl_test_client.hpp"
 
 using namespace cathnav;
 namespace cig = cathnav::igtl;
 using ::testing::HasSubstr;
 
 namespace {
-
-model::CalibrationVectors calibration() {
-  model::CalibrationVectors v;
-  v.v1_sensor = {0.0, -1.65, 4.0};
-  v.v4_sensor = {0.0, -1.65, -4.0};
-  v.v6_sensor = {0.0, -1.65, 9.0};
-  return v;
-}
 
 app::SensorReading reading(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, app::SensorStatus status = app::SensorStatus::Ok) {
   app::SensorReading r;
@@ -54,7 +47,7 @@ const cig::StreamedTransform* find(const std::vector<cig::StreamedTransform>& v,
 
 TEST(StreamedTransforms, KeyPointsAreTheCoilPosesPlusTheirCalibrationVectors) {
   const auto f = frame();
-  const auto v = calibration();
+  const auto v = cig::testing::shaftCalibration();
   const auto out = cig::streamedTransforms(f, v);
   ASSERT_EQ(out.size(), 4u);
   const auto& tip = f.sensor(app::SensorRole::Tip).pose;
@@ -84,7 +77,7 @@ TEST(StreamedTransforms, ACoilWithoutAPoseContributesNothing) {
   auto f = frame();
   f.sensor(app::SensorRole::Tip).status = app::SensorStatus::Missing;
   f.sensor(app::SensorRole::Reference).status = app::SensorStatus::OutOfVolume;
-  const auto out = cig::streamedTransforms(f, calibration());
+  const auto out = cig::streamedTransforms(f, cig::testing::shaftCalibration());
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].name, "BaseToTracker");
 }

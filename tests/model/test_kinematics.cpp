@@ -7,12 +7,13 @@
 #include <Eigen/SVD>
 
 #include "cathnav/model/kinematics.hpp"
+#include "model/model_test_support.hpp"
 
 namespace cathnav::model {
 namespace {
 
-const CatheterParams kThesisCatheter{50.0, 5.0, 1.17};   // §4.1
-const CatheterParams kFigure28Catheter{60.0, 10.0, 1.17};  // figure 2.8
+using test_support::kFigure28Catheter;
+using test_support::kThesisCatheter;
 const CatheterParams kNoTipCatheter{20.0, 0.0, 1.17};
 const std::vector<CatheterParams> kCatheters{kThesisCatheter, kFigure28Catheter, kNoTipCatheter};
 

@@ -4,12 +4,13 @@
 #include <cmath>
 
 #include "cathnav/model/workspace.hpp"
+#include "model/model_test_support.hpp"
 
 namespace cathnav::model {
 namespace {
 
-const CatheterParams kThesisCatheter{50.0, 5.0, 1.17};
-const CatheterParams kFigure28Catheter{60.0, 10.0, 1.17};
+using test_support::kFigure28Catheter;
+using test_support::kThesisCatheter;
 
 TEST(WorkspaceSummary, HighestPointIsTheStraightShaftAtLPlusD7) {
   for (const auto& cat : {kThesisCatheter, kFigure28Catheter, CatheterParams{35.0, 0.0, 1.0}}) {

@@ -15,7 +15,7 @@ TEST(HardwarePortsProblem, NamesWhatIsMissingOrWrong) {
   EXPECT_TRUE(hardwarePortsProblem({"/dev/ttyUSB0", "/dev/ttyUSB1", "/dev/ttyACM0"}).isEmpty());
   EXPECT_TRUE(hardwarePortsProblem({"", "/dev/ttyUSB1", ""}).contains("Aurora"));
   EXPECT_TRUE(hardwarePortsProblem({"/dev/ttyUSB0", "", ""}).contains("VXM"));
-  EXPECT_TRUE(hardwarePortsProblem({"ttyUSB0", "/dev/ttyUSB1", ""}).contains("not a device path"));
+  EXPECT_TRUE(hardwarePortsProblem({"ttyUSB0", "/dev/ttyUSB1", ""}).contains("not an absolute device path"));
   EXPECT_TRUE(hardwarePortsProblem({"/dev/ttyUSB0", "/dev/ttyUSB0", ""}).contains("share"));
   EXPECT_TRUE(hardwarePortsProblem({"/dev/ttyUSB0", "/dev/ttyUSB1", "/dev/ttyUSB1"}).contains("encoder"));
 }

@@ -2,6 +2,7 @@
 // The controller-side configuration of CathNav (catheter, robot, tracker, controller,
 // calibration), parsed once at start-up from one TOML file into plain structs. The simulator's
 // plant has its own file (sim/plant_params.hpp); the controller never reads it.
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -132,6 +133,17 @@ struct DevicesConfig {
   std::string vxm_port;      ///< the VXM pair (master unit)
   std::string encoder_port;  ///< the encoder interface (optional hardware)
 };
+
+/// What is wrong with a set of serial ports: `key` names the port at fault ("aurora_port",
+/// "vxm_port", "encoder_port"), `message` says why in words that do not repeat the key.
+struct PortProblem {
+  std::string key;
+  std::string message;
+};
+/// The one set of rules for serial ports, for the [devices] table and the connection dialog
+/// alike: a port named must be an absolute device path and no two named may be the same
+/// device; with `require_aurora_and_vxm` (connecting now) those two must be named.
+std::optional<PortProblem> devicePortsProblem(const DevicesConfig& ports, bool require_aurora_and_vxm);
 
 struct AppConfig {
   std::string source_file;

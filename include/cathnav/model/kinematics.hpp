@@ -13,12 +13,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/model/types.hpp"
 
 namespace cathnav::model {
 
-inline constexpr double kPi = 3.14159265358979323846;
-inline constexpr double kHalfPi = kPi / 2.0;
+using cathnav::kHalfPi;
+using cathnav::kPi;
 inline constexpr double kMinPhysicalTheta3 = -kHalfPi;
 inline constexpr double kMaxPhysicalTheta3 = 3.0 * kHalfPi;
 

@@ -3,12 +3,26 @@
 // their own on Linux (the US Digital USB1 encoder interface, a 3D input device): one command
 // per line, one reply per line, each reply ending in `*HH` (XOR of every byte before the `*`,
 // two uppercase hex digits) and LF, like NMEA. Specified in docs/emulators.md.
+#include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace cathnav::sim::lineproto {
+
+/// Longest command line an emulator keeps; the rest of a longer line is dropped.
+inline constexpr std::size_t kMaxLine = 128;
+
+/// The whitespace-separated words of a command line.
+inline std::vector<std::string> words(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  return w;
+}
 
 inline std::uint8_t checksum(std::string_view body) {
   std::uint8_t x = 0;

@@ -6,6 +6,7 @@
 // linear stage, or the zero-reference switch edge of a rotary table). The VXM's position
 // register is a different number: it starts at 0 wherever the stage happens to be at power-up,
 // counts commanded steps, and only means something after homing.
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -39,6 +40,11 @@ struct StageGeometry {
   /// `initial_deg` (handle units).
   static StageGeometry rotaryTable(const model::AxisParams& axis, double zone_deg = 10.0, double initial_deg = 0.0);
 };
+
+/// The robot's three stages (tables 3.1/3.2), in model::Axis order: the slide as long as the
+/// configured travel range with 0.5 mm behind each limit switch, the twist and knob tables with
+/// a 10° reference-switch arc; each starts at its value in `start`.
+std::array<StageGeometry, 3> robotStages(const model::RobotParams& robot, const model::HandlePosition& start);
 
 class StageAxis {
  public:

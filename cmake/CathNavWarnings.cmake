@@ -55,5 +55,16 @@ function(cathnav_test_dir dir)
   target_link_libraries(test_${_name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock cathnav_warnings)
   target_compile_definitions(test_${_name} PRIVATE CATHNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   cathnav_pch(test_${_name} ${CATHNAV_PCH_TEST})
+  cathnav_unity_test_options(test_${_name})
   cathnav_register_tests(test_${_name})
+endfunction()
+
+# In a unity build each .cpp is #included into a generated file, and GCC then warns that a
+# GoogleTest TEST_F class (global namespace) derives from a fixture in the test file's anonymous
+# namespace, as it would for a header. In a unity translation unit that is by construction, not
+# a leak of an internal type, so the warning is off for test targets there.
+function(cathnav_unity_test_options target)
+  if(CMAKE_UNITY_BUILD)
+    target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
+  endif()
 endfunction()

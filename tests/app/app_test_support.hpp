@@ -13,6 +13,7 @@
 
 #include "cathnav/app/navigation_core.hpp"
 #include "cathnav/app/navigation_stack.hpp"
+#include "cathnav/sim/plant_params.hpp"
 #include "cathnav/config/app_config.hpp"
 #include "cathnav/sim/tracker_source.hpp"
 
@@ -28,6 +29,10 @@ inline std::string readTextFile(const std::string& path) {
 
 inline config::AppConfig shippedConfig() {
   return config::loadAppConfig(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml");
+}
+
+inline sim::PlantParams defaultPlant() {
+  return sim::loadPlantParams(std::string(CATHNAV_SOURCE_DIR) + "/config/plant/default.toml");
 }
 
 /// Polls `done` every millisecond until it holds or `timeout_s` passes; returns whether it held.

@@ -24,10 +24,6 @@
 
 namespace cathnav::app::testing {
 
-inline sim::PlantParams defaultPlant() {
-  return sim::loadPlantParams(std::string(CATHNAV_SOURCE_DIR) + "/config/plant/default.toml");
-}
-
 struct PtyStack {
   /// `record_path`: record the session there, as `cathnav-cli navigate --record` does.
   explicit PtyStack(LiveOptions options = {}, const std::string& record_path = {})

@@ -9,13 +9,12 @@
 #include "cathnav/config/app_config.hpp"
 #include "cathnav/model/calibration.hpp"
 #include "cathnav/sim/plant_params.hpp"
+#include "app_test_support.hpp"
 
 using namespace cathnav;
 
-namespace {
-config::AppConfig shippedConfig() { return config::loadAppConfig(std::string(CATHNAV_SOURCE_DIR) + "/config/cathnav.toml"); }
-sim::PlantParams defaultPlant() { return sim::loadPlantParams(std::string(CATHNAV_SOURCE_DIR) + "/config/plant/default.toml"); }
-}  // namespace
+using app::testing::defaultPlant;
+using app::testing::shippedConfig;
 
 TEST(NavBench, ThesisProtocolRunsBothControllersWithinTheLimits) {
   app::NavBenchOptions o;

@@ -1,8 +1,14 @@
 // GoogleTest main for the console's tests: one QApplication on Qt's offscreen platform (no
-// display needed), settings in QStandardPaths' test location so that no test touches the
-// operator's remembered layout.
+// display needed), and settings in a directory of this process's own, so that no test touches
+// the operator's remembered layout and no two test processes running side by side (ctest -j,
+// shards) overwrite each other's (a window closing in one saved its layout between another's
+// save and restore).
 #include <QApplication>
+#include <QSettings>
 #include <QStandardPaths>
+#include <QTemporaryDir>
+
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -24,6 +30,14 @@ extern "C" const char* __lsan_default_suppressions() {
 int main(int argc, char** argv) {
   if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
   QStandardPaths::setTestModeEnabled(true);
+  QTemporaryDir settings_dir;  // removed at exit
+  if (!settings_dir.isValid()) {
+    std::fprintf(stderr, "test_ui: cannot create a settings directory: %s\n", qPrintable(settings_dir.errorString()));
+    return 2;
+  }
+  for (auto format : {QSettings::NativeFormat, QSettings::IniFormat}) {
+    QSettings::setPath(format, QSettings::UserScope, settings_dir.path());
+  }
   QApplication app(argc, argv);
   QApplication::setOrganizationName(QStringLiteral("CathNavTest"));
   QApplication::setApplicationName(QStringLiteral("test_ui"));

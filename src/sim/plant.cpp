@@ -106,6 +106,47 @@ CathLabPlant::ChamberPose CathLabPlant::chamberAt(const MotionSample& m) const {
   return c;
 }
 
+namespace {
+
+// End point (lateral, axial) of a planar section of length L whose tangent turns by θ ≥ 0 with
+// curvature κ(s) = (θ/L)·(1 + ε·u + η·(1 − 3u²)), u = 2s/L − 1 (midpoint rule; only the
+// difference to the constant-curvature case is used, so the rule's own error cancels).
+Eigen::Vector2d profileEnd(double L, double theta, double eps, double eta) {
+  constexpr int kSteps = 48;
+  const double ds = L / kSteps;
+  const double kbar = theta / L;
+  double phi = 0.0;
+  Eigen::Vector2d end = Eigen::Vector2d::Zero();
+  for (int i = 0; i < kSteps; ++i) {
+    const double u = 2.0 * (i + 0.5) * ds / L - 1.0;
+    const double k = kbar * (1.0 + eps * u + eta * (1.0 - 3.0 * u * u));
+    const double mid = phi + 0.5 * k * ds;
+    end += ds * Eigen::Vector2d(std::sin(mid), std::cos(mid));
+    phi += k * ds;
+  }
+  return end;
+}
+
+}  // namespace
+
+Eigen::Vector3d CathLabPlant::curvatureDeviation(const model::ShaftJoints& q) const {
+  const CurvatureProfileParams& cp = params_.curvature;
+  const double theta = std::abs(kHalfPi - q.theta3_rad);  // the section's total turn
+  if ((cp.mid_excess_at_reference == 0.0 && cp.distal_gradient == 0.0) || theta < 1e-6) return Eigen::Vector3d::Zero();
+  const double ratio = theta / (cp.reference_deflection_deg * kDegToRad);
+  // η grows with the bend but never so far that the curvature changes sign along the section.
+  const double eta_max = 0.5 * (1.0 - std::abs(cp.distal_gradient));
+  const double eta = std::clamp(cp.mid_excess_at_reference * std::pow(ratio, cp.growth_exponent), -eta_max, eta_max);
+  const double L = params_.catheter.bending_length_mm;
+  const Eigen::Vector2d d = profileEnd(L, theta, cp.distal_gradient, eta) - profileEnd(L, theta, 0.0, 0.0);
+  // The bend's lateral direction in the base frame: where the constant-curvature section ends.
+  Eigen::Vector3d lateral = model::bendEndPosition(params_.catheter, q);
+  lateral.z() = 0.0;
+  if (lateral.norm() < 1e-9) return Eigen::Vector3d::Zero();
+  lateral.normalize();
+  return d.x() * lateral + d.y() * Eigen::Vector3d::UnitZ();
+}
+
 CathLabPlant::Shape CathLabPlant::freeShape(const model::ShaftJoints& q, const Eigen::Isometry3d& T_tracker_base,
                                             const MotionSample& m) const {
   const model::CatheterParams& cat = params_.catheter;
@@ -115,7 +156,10 @@ CathLabPlant::Shape CathLabPlant::freeShape(const model::ShaftJoints& q, const E
   const Eigen::Vector3d o1_b(0.0, 0.0, q.d1_mm);
 
   // Chord of the undisturbed constant-curvature section: it decides how the load acts.
-  const Eigen::Vector3d o4_cc = model::bendEndPosition(cat, q);
+  // The true section: constant curvature plus the profile's departure from it (the tip segment
+  // keeps its direction, the section's end angle being θ either way).
+  const Eigen::Vector3d profile_dev = curvatureDeviation(q);
+  const Eigen::Vector3d o4_cc = model::bendEndPosition(cat, q) + profile_dev;
   const Eigen::Vector3d chord = o4_cc - o1_b;
   const Eigen::Vector3d chord_hat = chord.norm() > 1e-6 ? Eigen::Vector3d(chord.normalized()) : z;
 
@@ -140,7 +184,7 @@ CathLabPlant::Shape CathLabPlant::freeShape(const model::ShaftJoints& q, const E
   // constant-curvature shape.
   const Eigen::AngleAxisd torsion(tau_rad, z);
   const Eigen::Vector3d o4_cc_t = torsion * (o4_cc - o1_b) + o1_b;
-  const Eigen::Vector3d o6_t = torsion * (model::tipPosition(cat, q) - o1_b) + o1_b;
+  const Eigen::Vector3d o6_t = torsion * (model::tipPosition(cat, q) + profile_dev - o1_b) + o1_b;
   const Eigen::Vector3d tangent = (o6_t - o4_cc_t).normalized();
   const double theta2_t = q.theta2_rad + tau_rad;
   // A curved section under load no longer keeps constant curvature: its chord shortens in

@@ -66,6 +66,16 @@ PlantParams plantParamsFromToml(config::TomlReader& r) {
   p.catheter.bending_length_mm = r.number("catheter.bending_length_mm", 20.0, 100.0);
   p.catheter.tip_length_mm = r.number("catheter.tip_length_mm", 1.0, 20.0);
   p.catheter.tip_radius_mm = r.number("catheter.tip_radius_mm", 0.3, 3.0);
+  // Bounds keep κ(s) ≥ 0 along the section at θ_ref: 1 − |ε| − 2η ≥ 0 at the ends.
+  p.curvature.mid_excess_at_reference = r.number("catheter.curvature_mid_excess", -0.5, 0.5);
+  p.curvature.distal_gradient = r.number("catheter.curvature_distal_gradient", -0.5, 0.5);
+  p.curvature.reference_deflection_deg = r.number("catheter.curvature_reference_deflection_deg", 10.0, 180.0);
+  p.curvature.growth_exponent = r.number("catheter.curvature_growth_exponent", 0.0, 8.0);
+  if (std::abs(p.curvature.distal_gradient) + 2.0 * std::abs(p.curvature.mid_excess_at_reference) > 1.0) {
+    fail(r, "catheter.curvature_mid_excess",
+         "|curvature_distal_gradient| + 2·|curvature_mid_excess| must be ≤ 1 (the curvature would change sign "
+         "inside the bending section)");
+  }
 
   KnobTransferParams& k = p.knob;
   k.dead_zone_deg = r.number("knob.dead_zone_deg", 0.0, 30.0);

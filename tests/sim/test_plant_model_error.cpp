@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/model/kinematics.hpp"
 #include "cathnav/sim/plant.hpp"
 #include "sim/plant_test_support.hpp"
@@ -54,6 +55,53 @@ TEST(PlantModelError, TwistSweepOnTheBenchGrowsWithPressureAsInTable42) {
   EXPECT_LT(mid, 1.1);
   EXPECT_GT(high, 1.4);
   EXPECT_LT(high, 3.2);
+}
+
+/// |O1O4| against the constant-curvature chord for the same tip turn (the d4 error of §4.3), on
+/// the bench in free air at 0 mmHg with the catheter's curvature profile set to `eta_ref`.
+std::vector<std::pair<double, double>> chordErrorsOverDeflection(double eta_ref) {
+  PlantParams p = testing::benchPlantParams();
+  p.curvature.mid_excess_at_reference = eta_ref;
+  p.pressure.bend_at_zero_mm = 0.0;  // no load: the profile alone
+  p.pressure.bend_growth_mm = 0.0;
+  CathLabPlant plant(p);
+  plant.setChamberPressure(0.0);
+  std::vector<std::pair<double, double>> out;  // (deflection deg, d4 error mm)
+  double t = 0.0;
+  for (double knob = 14.0; knob <= 40.0; knob += 2.0) {
+    plant.advance({127.0, 0.0, knob}, t += 0.1);
+    const PlantTruth tr = plant.truth();
+    const Eigen::Isometry3d T_base_tracker = tr.T_tracker_base.inverse();
+    const Eigen::Vector3d chord = T_base_tracker * tr.o4_mm - T_base_tracker * tr.o1_mm;
+    // The turn of the tip segment against the base axis: what the two coils measure (3.5).
+    const Eigen::Vector3d tip_dir = (T_base_tracker * tr.o6_mm - T_base_tracker * tr.o4_mm).normalized();
+    const double turn = std::acos(std::clamp(tip_dir.z(), -1.0, 1.0));
+    const double L = p.catheter.bending_length_mm;
+    const double cc_chord = turn < 1e-9 ? L : 2.0 * L / turn * std::sin(0.5 * turn);
+    out.emplace_back(turn / kDegToRad, chord.norm() - cc_chord);
+  }
+  return out;
+}
+
+TEST(PlantModelError, AnUnevenBendShortensTheChordMoreTheFurtherTheShaftIsBent) {
+  // Without a profile the section is a circular arc: chord and tip turn agree with (2.2).
+  for (const auto& [deflection, err] : chordErrorsOverDeflection(0.0)) EXPECT_NEAR(err, 0.0, 1e-6) << deflection;
+  // With one (η = 0.45 at 70°, growing as (θ/70°)^6), the bend gathers mid-section: the chord is
+  // shorter than the arc's, barely below 30° and by about a millimetre near 80° (§4.3: d4 errors of
+  // 0.2–0.7 mm in free air, up to 3 mm in full motion).
+  const auto with = chordErrorsOverDeflection(0.45);
+  double previous = 0.0;
+  for (const auto& [deflection, err] : with) {
+    EXPECT_LE(err, 1e-9) << deflection;
+    EXPECT_LE(err, previous + 1e-9) << "the shortening grows with the bend, at " << deflection;
+    previous = err;
+    if (deflection < 30.0) {
+      EXPECT_GT(err, -0.05) << deflection;
+    }
+  }
+  ASSERT_GT(with.back().first, 75.0);
+  EXPECT_LT(with.back().second, -0.4);
+  EXPECT_GT(with.back().second, -2.0);
 }
 
 TEST(PlantModelError, InVivoFreeMotionErrorIsTwoToFiveMillimetres) {

@@ -88,6 +88,13 @@ TEST(PlantFiles, InconsistentValuesAreErrors) {
   EXPECT_NE(loadError(defaultWith("reference", "reference = \"coronary_sinus\"")).find("landmarks.reference"),
             std::string::npos);
   EXPECT_NE(loadError(defaultWith("schema_version", "schema_version = 2")).find("schema_version"), std::string::npos);
+  // Each term alone is in range, together they would bend the section backwards near its ends.
+  std::string uneven = defaultWith("curvature_mid_excess", "curvature_mid_excess = 0.45");
+  const std::size_t at = uneven.find("\ncurvature_distal_gradient = ");
+  ASSERT_NE(at, std::string::npos);
+  uneven = uneven.substr(0, at + 1) + "curvature_distal_gradient = 0.2" + uneven.substr(uneven.find('\n', at + 1));
+  EXPECT_NE(loadError(uneven).find("catheter.curvature_mid_excess"), std::string::npos);
+  EXPECT_EQ(loadError(defaultWith("curvature_distal_gradient", "curvature_distal_gradient = 0.1")), "");
 }
 
 TEST(PlantFiles, MissingFileIsAnError) {

@@ -121,6 +121,9 @@ class CathLabPlant final : public TrackerSource {
   ChamberPose chamberAt(const MotionSample& m) const;
   Eigen::Isometry3d baseAt(const MotionSample& m) const;
   Shape freeShape(const model::ShaftJoints& q, const Eigen::Isometry3d& T_tracker_base, const MotionSample& m) const;
+  /// Base-frame displacement of the section's end (and tip) from the constant-curvature shape
+  /// caused by the curvature profile (CurvatureProfileParams).
+  Eigen::Vector3d curvatureDeviation(const model::ShaftJoints& q) const;
   bool inVeinLumen(const Eigen::Vector3d& p_tracker_mm, const Eigen::Isometry3d& T_tracker_base,
                    const ChamberPose& chamber) const;
   model::SensorPose referenceCoilPose(const MotionSample& m, double t_s) const;

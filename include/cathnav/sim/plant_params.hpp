@@ -48,6 +48,19 @@ struct TranslationTransferParams {
   double zero_travel_mm = 127.0;  ///< stage travel at which d1 = 0 (base at its configured pose)
 };
 
+/// How the bending section's curvature departs from constant (§4.3's d4 "curvature constancy"
+/// error, present in free air): κ(s) = κ̄·(1 + ε·u + η(θ)·(1 − 3u²)), u = 2s/L − 1 ∈ [−1, 1],
+/// κ̄ = θ/L. Both terms have zero mean over the section, so the tip still turns by θ (what the
+/// coils measure); η > 0 concentrates the bend in the middle and shortens the chord, ε > 0 bends
+/// the distal end more. η grows with the bend, η(θ) = η_ref·(θ/θ_ref)^n, as the pull wire
+/// compresses the section harder the further it is pulled.
+struct CurvatureProfileParams {
+  double mid_excess_at_reference = 0.0;  ///< η_ref
+  double distal_gradient = 0.0;          ///< ε
+  double reference_deflection_deg = 90.0;  ///< θ_ref
+  double growth_exponent = 2.0;            ///< n
+};
+
 /// Deformation of the distal shaft by the chamber's pressure field and flow (§4.3, tables 4.2–4.7).
 struct PressureParams {
   double mean_mmHg = 4.0;                          ///< pressure at the shaft base (settable at run time)
@@ -152,6 +165,7 @@ struct PlantParams {
   std::string name = "default";
   std::uint64_t seed = 1;
   model::CatheterParams catheter{51.5, 5.3, 1.17};  ///< the TRUE shaft
+  CurvatureProfileParams curvature;
   KnobTransferParams knob;
   TwistTransferParams twist;
   TranslationTransferParams translation;

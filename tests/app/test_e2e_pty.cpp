@@ -75,8 +75,18 @@ TEST(EndToEndPtyRecording, ALiveSessionHasTheNavigatorsRowsAndReplaysThroughTheS
     PtyStack s({}, path);
     ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 10.0)) << s.logText();
     s.navigateTo("high_ra");
-    // Long enough to plan and make several moves.
-    ASSERT_TRUE(waitUntil([&] { return s.snap().robot.moves_completed >= 3; }, 30.0)) << s.logText();
+    // Long enough to plan and make several moves. A starved tracker thread on a loaded machine
+    // pauses navigation until the operator resumes: do so (at most twice), as the landmark
+    // test does; the recording then also holds the pause and the resume, which replay must match.
+    int resumes = 0;
+    ASSERT_TRUE(waitUntil([&] {
+      if (resumes < 2 && s.snap().control.safety == SafetyState::AwaitingResume &&
+          s.snap().control.safety_reason.rfind("cleared", 0) == 0) {
+        ++resumes;
+        s.stack->resume();
+      }
+      return s.snap().robot.moves_completed >= 3;
+    }, 30.0)) << "resumes " << resumes << "\n" << s.logText();
     processed = s.snap().control.frames_processed;
     s.stack->shutdown();
   }

@@ -166,6 +166,7 @@ void PtyDeviceRunner::loop() {
     }
 
     double wait_s = std::clamp(next - now, 0.0, options_.max_sleep_s);
+    if (next > now) wait_s = std::max(wait_s, std::min(options_.min_output_wait_s, options_.max_sleep_s));
     if (!pending.empty()) wait_s = std::min(wait_s, 0.002);
     pollfd fds[2] = {{wake_fds_[0], POLLIN, 0}, {open ? pty_.masterFd() : -1, POLLIN, 0}};
     timespec ts{};

@@ -43,6 +43,11 @@ class PseudoTerminal {
 struct PtyRunnerOptions {
   bool check_host_baud = false;  ///< garble traffic while the client's termios speed differs
   double max_sleep_s = 0.05;     ///< upper bound of one wait (the loop also wakes on events)
+  /// Lower bound of a wait for the device's next output byte: the bytes that fall due meanwhile
+  /// go out in one write, as a UART's FIFO and the tty layer deliver them in chunks. Without it
+  /// the runner woke for every byte (11 520 times a second at 115 200 baud) at real-time
+  /// priority. A byte is late by at most this; input still wakes the runner at once.
+  double min_output_wait_s = 0.001;
   std::size_t max_pending_out = 1 << 16;  ///< bytes kept when the client does not read
   int realtime_priority = 30;  ///< SCHED_FIFO for the emulated device (hardware is not slowed by host load); 0: off
 };

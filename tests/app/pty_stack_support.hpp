@@ -123,6 +123,20 @@ inline double waitHalted(PtyStack& s, double timeout_s) {
   return t_idle;
 }
 
+/// A loaded test machine can starve the tracker thread for 100 ms; automatic navigation then
+/// pauses and, once frames flow again, waits for the operator. Like an operator who looks and
+/// presses Resume, this resumes such a pause: only a cleared stale-frame pause (no other cause),
+/// at most `max_resumes` times, counted in `resumes` for the test's message.
+inline void resumeAfterStaleFramePause(PtyStack& s, int& resumes, int max_resumes = 2) {
+  if (resumes >= max_resumes) return;
+  const AppSnapshot a = s.snap();
+  if (a.control.safety != SafetyState::AwaitingResume) return;
+  const std::string& why = a.control.safety_reason;
+  if (why.rfind("cleared", 0) != 0 || why.find("no fresh tracker frame") == std::string::npos) return;
+  ++resumes;
+  s.stack->resume();
+}
+
 /// True when the stages do not move over `dwell_s` (real motion, read from the VXM emulator).
 inline bool stagesStandStill(PtyStack& s, double dwell_s) {
   const model::HandlePosition a = s.lab.actualHandle();

@@ -43,10 +43,7 @@ TEST_P(EndToEndPty, BothDevicesStartUp_AndAutomaticNavigationBringsTheTipToTheLa
   // waits for the operator, who looks and presses Resume (at most twice here; each is counted).
   int resumes = 0;
   const bool arrived = waitUntil([&] {
-    if (resumes < 2 && s.snap().control.safety == SafetyState::AwaitingResume && s.snap().control.safety_reason.rfind("cleared", 0) == 0) {
-      ++resumes;
-      s.stack->resume();
-    }
+    resumeAfterStaleFramePause(s, resumes);
     const double m = mean.add(s.clock.now_s(), s.tipToTargetTruth_mm());
     if (std::isfinite(m)) best = std::min(best, m);
     return std::isfinite(m) && m <= 2.0;
@@ -80,11 +77,7 @@ TEST(EndToEndPtyRecording, ALiveSessionHasTheNavigatorsRowsAndReplaysThroughTheS
     // test does; the recording then also holds the pause and the resume, which replay must match.
     int resumes = 0;
     ASSERT_TRUE(waitUntil([&] {
-      if (resumes < 2 && s.snap().control.safety == SafetyState::AwaitingResume &&
-          s.snap().control.safety_reason.rfind("cleared", 0) == 0) {
-        ++resumes;
-        s.stack->resume();
-      }
+      resumeAfterStaleFramePause(s, resumes);
       return s.snap().robot.moves_completed >= 3;
     }, 30.0)) << "resumes " << resumes << "\n" << s.logText();
     processed = s.snap().control.frames_processed;

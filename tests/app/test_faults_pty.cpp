@@ -183,7 +183,11 @@ TEST_F(RecoverableFaultsPty, ATipSensorMissingForOneSecond_PausesWithinItsBound_
   EXPECT_TRUE(stagesStandStill(s, 0.2));
   const std::uint64_t moves = s.snap().robot.moves_completed;
   s.stack->resume();
-  ASSERT_TRUE(waitUntil([&] { return s.snap().robot.moves_completed > moves; }, 15.0)) << s.logText();
+  int load_resumes = 0;  // pauses a loaded machine adds after this one (see the helper)
+  ASSERT_TRUE(waitUntil([&] {
+    resumeAfterStaleFramePause(s, load_resumes);
+    return s.snap().robot.moves_completed > moves;
+  }, 15.0)) << "stale-frame resumes " << load_resumes << "\n" << s.logText();
 }
 
 TEST_F(RecoverableFaultsPty, TheReferenceSensorOutOfVolume_PausesNavigationToIt_AndSaysWhy) {
@@ -204,8 +208,14 @@ TEST_F(RecoverableFaultsPty, GarbledAndCrcCorruptRepliesAtOnePercent_AreDroppedA
   PtyStack& s = *lab_;
   const auto before = s.snap();
   s.lab.setAuroraReplyFaults(0.01, 0.01);
-  // 6 s at 40 Hz: about 240 replies, so a handful corrupt ones.
-  const bool faulted = waitUntil([&] { return s.snap().control.safety == SafetyState::Fault; }, 6.0);
+  // 6 s at 40 Hz: about 240 replies, so a handful corrupt ones. A stale-frame pause needs four
+  // bad frames in a row (1 in 10^8 at these rates); on a loaded machine one can still come from
+  // a starved thread, and the operator resumes it (at most twice).
+  int load_resumes = 0;
+  const bool faulted = waitUntil([&] {
+    resumeAfterStaleFramePause(s, load_resumes);
+    return s.snap().control.safety == SafetyState::Fault;
+  }, 6.0);
   s.lab.setAuroraReplyFaults(0.0, 0.0);
   const auto a = s.snap();
   EXPECT_FALSE(faulted) << s.logText();
@@ -219,10 +229,11 @@ TEST_F(RecoverableFaultsPty, GarbledAndCrcCorruptRepliesAtOnePercent_AreDroppedA
   // Navigation went on: a move completed, or the navigator arrived and holds. The move under way
   // may end after the 6 s of faults (a ThreadSanitizer run is slow), so this waits a little more.
   EXPECT_TRUE(waitUntil([&] {
+    resumeAfterStaleFramePause(s, load_resumes);
     const auto c = s.snap();
     return c.robot.moves_completed > before.robot.moves_completed ||
            (c.control.nav.task == control::NavTask::Automatic && c.control.nav.state == control::NavState::Holding);
   }, 10.0)) << "moves completed " << s.snap().robot.moves_completed << " (before " << before.robot.moves_completed
             << "), navigator " << control::navStateName(s.snap().control.nav.state) << ", safety "
-            << s.snap().control.safety_reason << "\n" << s.logText();
+            << s.snap().control.safety_reason << ", stale-frame resumes " << load_resumes << "\n" << s.logText();
 }

@@ -83,6 +83,7 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
   p.coarse_settle_s = k.cathnav.coarse_settle_s;
   p.fine_task_gain = k.cathnav.fine_task_gain;
   p.max_fine_moves = k.cathnav.max_fine_moves;
+  p.straight_shaft_deg = k.cathnav.straight_shaft_deg;
   p.max_move_mm = k.cathnav.max_move_mm;
 
   p.stale_after_s = cfg.tracker.stale_after_s;

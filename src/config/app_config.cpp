@@ -136,6 +136,7 @@ AppConfig appConfigFromToml(TomlReader& r) {
   kc.coarse_settle_s = r.number("controller.cathnav.coarse_settle_s", 0.025, 5);
   kc.fine_task_gain = r.number("controller.cathnav.fine_task_gain", 0.05, 1);
   kc.max_fine_moves = static_cast<int>(r.integer("controller.cathnav.max_fine_moves", 1, 100));
+  kc.straight_shaft_deg = r.number("controller.cathnav.straight_shaft_deg", 0.0, 44.0);
   kc.stall_min_expected_mm = r.number("controller.cathnav.stall_min_expected_mm", 0, 50);
   kc.max_move_mm = r.number("controller.cathnav.max_move_mm", 0.5, 200);
   kc.identify_online = r.boolean("controller.cathnav.identify_online");

@@ -90,6 +90,8 @@ void validate(const NavigatorParams& p) {
   need(pos(p.coarse_settle_s), "coarse_settle_s", "must be > 0");
   need(pos(p.fine_task_gain) && p.fine_task_gain <= 1.0, "fine_task_gain", "must be in (0, 1]");
   need(p.max_fine_moves >= 1, "max_fine_moves", "must be ≥ 1");
+  need(std::isfinite(p.straight_shaft_deg) && p.straight_shaft_deg >= 0.0 && p.straight_shaft_deg < 45.0,
+       "straight_shaft_deg", "must be in [0, 45)");
   need(pos(p.max_move_mm), "max_move_mm", "must be > 0");
   need(pos(p.stale_after_s), "stale_after_s", "must be > 0");
   need(pos(p.tracker_fault_after_s) && p.tracker_fault_after_s >= p.stale_after_s, "tracker_fault_after_s",
@@ -534,7 +536,20 @@ std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3
     r = initializeJoints(catheter_, tip_F, params_.grid, estimate_valid_ ? &q_est_ : nullptr);  // (3.8)
     if (r.status == SolverStatus::Failed) return std::nullopt;
   }
-  q_est_ = onMapBranch(r.q);
+  model::ShaftJoints q = onMapBranch(r.q);
+  // A nearly straight shaft puts the tip on its axis whatever θ2 is, so the fit's θ2 is tracker
+  // noise. Taken at face value it makes the next move turn the handle to "aim" a bend that is not
+  // there, the straight shaft does not move, and the next fit asks for another turn: the handle
+  // wound toward ±540° in 70° steps (random targets near the axis, 2026-12-22). Below
+  // straight_shaft_deg θ2 is carried forward by what the twist map says the handle turned.
+  const double map_theta2 = maps_.shaft().theta2_rad;
+  // (Not in the baseline: the thesis fitted θ2 every time.)
+  if (params_.kind == ControllerKind::CathNav && estimate_valid_ &&
+      std::abs(model::kHalfPi - q.theta3_rad) < params_.straight_shaft_deg * kDegToRad) {
+    q.theta2_rad = q_est_.theta2_rad + (map_theta2 - last_map_theta2_rad_);
+  }
+  last_map_theta2_rad_ = map_theta2;
+  q_est_ = q;
   estimate_valid_ = true;
   status_.estimate_residual_mm = r.residual_mm;
   move_delta_q_.setZero();

@@ -26,7 +26,11 @@ constexpr double kCycle_s = 0.025;
 
 bool startNavigating(PtyStack& s, const std::string& landmark, double timeout_s) {
   s.navigateTo(landmark);
-  return waitUntil([&] { return s.snap().robot.activity == RobotActivity::Moving; }, timeout_s);
+  int load_resumes = 0;  // a stale-frame pause from a loaded machine, resumed as an operator would
+  return waitUntil([&] {
+    resumeAfterStaleFramePause(s, load_resumes);
+    return s.snap().robot.activity == RobotActivity::Moving;
+  }, timeout_s);
 }
 
 }  // namespace

@@ -97,6 +97,7 @@ inline control::NavigatorParams navParams(control::ControllerKind kind) {
   p.coarse_settle_s = 0.2;
   p.fine_task_gain = 0.75;
   p.max_fine_moves = 6;
+  p.straight_shaft_deg = 3.0;
   p.max_move_mm = 40.0;
   p.stale_after_s = 0.1;
   p.tracker_fault_after_s = 1.0;
@@ -144,7 +145,9 @@ class FakeCathLab {
   void setTrueCatheter(const model::CatheterParams& c) { cat_ = c; }
   /// Places the reference coil at a tracker point / at the tip position for joints q.
   void setReferenceTracker(const Eigen::Vector3d& p) { reference_tracker_ = p; }
-  Eigen::Vector3d trackerPointFor(const model::ShaftJoints& q) const { return T_tracker_base_ * model::tipPosition(cat_, q); }
+  Eigen::Vector3d trackerPointFor(const model::ShaftJoints& q) const {
+    return T_tracker_base_ * (model::tipPosition(cat_, q) + push_base_mm_);
+  }
   void setReferenceValid(bool v) { reference_valid_ = v; }
   /// While set, the tip is stuck where it is (anatomy holds it): commands change the handle only.
   void freezeTip(bool frozen) {
@@ -152,13 +155,16 @@ class FakeCathLab {
     frozen_tip_ = tipTracker();
   }
   void setTrackerDelivering(bool on) { delivering_ = on; }
+  /// A sideways push on the distal shaft that does not turn with it (flow drag, §4.3): the tip
+  /// coil (O4 and O6) sits `offset_base_mm` (base frame) from where the joints put it.
+  void setTipPush(const Eigen::Vector3d& offset_base_mm) { push_base_mm_ = offset_base_mm; }
   void setRobotFault(bool f) { fault_ = f; }
   /// While set, a running move never completes (a VXM that never sends its ready character).
   void setRobotFrozen(bool f) { frozen_robot_ = f; }
 
   Eigen::Vector3d tipTracker() const {
     if (frozen_) return frozen_tip_;
-    return T_tracker_base_ * model::tipPosition(cat_, joints());
+    return T_tracker_base_ * (model::tipPosition(cat_, joints()) + push_base_mm_);
   }
 
   control::TrackerFrame frame() const {
@@ -183,6 +189,8 @@ class FakeCathLab {
       o4 += frozen_tip_ - o6;
       o6 = frozen_tip_;
     }
+    o4 += T_tracker_base_.linear() * push_base_mm_;
+    o6 += T_tracker_base_.linear() * push_base_mm_;
     const Eigen::Vector3d z = (o6 - o4).normalized();
     Eigen::Vector3d x = z.unitOrthogonal();
     Eigen::Matrix3d R;
@@ -306,6 +314,7 @@ class FakeCathLab {
   double t_ = 0.0;
   double last_delivered_t_ = 0.0;
   std::uint32_t frame_no_ = 0;
+  Eigen::Vector3d push_base_mm_ = Eigen::Vector3d::Zero();
 
   bool busy_ = false;
   control::MotionCommand running_;

@@ -3,6 +3,7 @@
 // assisted input and stall handling.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cathnav/common/numbers.hpp"
@@ -93,6 +94,44 @@ TEST(Navigator, WhenTheModelIsShorterThanTheCatheter_CathNavStillArrivesWithoutD
   EXPECT_LT(lab.t() - t0, 8.0);
   EXPECT_LE(lab.moves().size(), 4u);
   EXPECT_EQ(lab.violations(), 0);
+}
+
+/// Largest |twist| a move commanded, from the start of navigation until Holding (or 40 s).
+double largestTwistCommanded(double straight_shaft_deg, bool* arrived) {
+  // The true knob dead zone is 1° wider than the model's: knob angles just past the model's leave
+  // the shaft straight, as the plant's play does.
+  ActuationParams truth = navtest::nominalActuation();
+  truth.knob.dead_zone_deg = 11.0;
+  FakeCathLab lab(truth, {127.0, 0.0, 5.0});  // knob inside the dead zone: straight
+  lab.setTipPush({1.5, 0.0, 0.0});  // flow pushes the straight shaft 1.5 mm sideways
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.straight_shaft_deg = straight_shaft_deg;
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  warmUp(lab, nav);
+  // A couple of mm off the axis: a bend of 2° in a plane the handle must first turn to.
+  lab.setReferenceTracker(reachableTarget(lab, 2.0, 100 * kDegToRad, -2 * kDegToRad));
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  *arrived = runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 40.0);
+  double largest = 0.0;
+  for (const auto& m : lab.moves()) largest = std::max(largest, std::abs(m.target.twist_deg));
+  return largest;
+}
+
+TEST(Navigator, OnANearlyStraightShaftPushedByFlow_CathNavDoesNotKeepTurningTheHandle) {
+  // With the shaft straight and pushed sideways by flow, the fit sees a small bend toward the
+  // push whatever the handle's twist: fitted afresh after every move, θ2 asks for another turn
+  // each time (the handle winds toward the ±540° limit); carried forward by the twist map, it
+  // does not.
+  bool arrived = false;
+  const double carried = largestTwistCommanded(3.0, &arrived);
+  EXPECT_TRUE(arrived);
+  EXPECT_LT(carried, 200.0);
+  bool arrived_fitting = false;
+  const double fitted = largestTwistCommanded(0.0, &arrived_fitting);
+  // Measured: 88° and arrived, against 267° and still short of the target after 40 s.
+  EXPECT_GT(fitted, 2.0 * carried) << "without carrying θ2 forward the handle turns further (arrived: "
+                                   << arrived_fitting << ")";
 }
 
 TEST(Navigator, BaselineFollowsTheThesisStepsOneAxisAtATime) {

@@ -86,6 +86,7 @@ struct ControllerConfig {
     double coarse_settle_s = 0.2;        ///< that short look
     double fine_task_gain = 0.75;        ///< K_T of the corrections inside the coarse zone
     int max_fine_moves = 4;              ///< then a tip within contact_tolerance_mm has arrived
+    double straight_shaft_deg = 3.0;     ///< below this deflection θ2 follows the twist map
     double stall_min_expected_mm = 2.0;  ///< moves planned shorter than this are not judged for stalls
     double max_move_mm = 40.0;           ///< longest tip displacement planned for one move
     bool identify_online = false;        ///< RLS identification of the handle maps

@@ -93,6 +93,9 @@ struct NavigatorParams {
   double fine_task_gain = kUnset;         ///< K_T of the corrections inside the coarse zone, (0, 1]
   int max_fine_moves = kUnsetInt;         ///< after this many fine corrections the contact tolerance applies
   double max_move_mm = kUnset;            ///< longest tip displacement one move may plan
+  /// Below this estimated deflection the tip position cannot tell the bending plane (θ2): the
+  /// estimate then carries θ2 forward by the twist map's change instead of fitting it to noise.
+  double straight_shaft_deg = kUnset;
 
   // Tracker health.
   double stale_after_s = kUnset;          ///< no usable frame for this long: motion halts
@@ -260,6 +263,7 @@ class Navigator {
 
   // Estimation.
   bool estimate_valid_ = false;
+  double last_map_theta2_rad_ = 0.0;  ///< the twist map's θ2 at the latest estimate
   model::ShaftJoints q_est_;
   double frozen_target_time_s_ = 0.0;
   double task_started_s_ = -1e300;

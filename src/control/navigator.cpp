@@ -14,6 +14,9 @@ namespace {
 // The largest fit residual cathnavMove treats as model error (nominal L and d7 against the
 // catheter's, flow and pressure bending: about 1–2 mm); beyond it the fit, not the model, is off.
 constexpr double kMaxCorrectedResidualMm = 3.0;
+// Added to the reach time of a joint solution that bends the shaft to the other side of the
+// knob's current one: longer than any move, so it only decides when nothing else is in range.
+constexpr double kOtherBendSidePenalty_s = 10.0;
 
 void need(bool ok, const char* field, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("NavigatorParams.") + field + ": " + what);
@@ -1027,6 +1030,14 @@ MotionCommand Navigator::cathnavMove(const model::ShaftJoints& q_a, const Eigen:
         for (auto a : model::kAllAxes) {
           cost = std::max(cost, std::abs(model::handleValue(h, a) - model::handleValue(from, a)) /
                                     limits_.max_speed_units_s[static_cast<int>(a)]);
+        }
+        // Keep the bend on the side the knob is on. Crossing to the mirror bend takes the knob
+        // through the whole dead zone and its reversal play, which the maps know only roughly:
+        // near a straight shaft the chooser otherwise flipped sides every move, the tip jumping
+        // between a straight and an over-bent shaft (random protocol, seeds 1–24: 2289 -> 2312
+        // of 2400). A candidate on the other side is taken only when no same-side one is in range.
+        if (std::abs(from.knob_deg) > 0.5 * maps_.knob().params().dead_zone_deg && h.knob_deg * from.knob_deg < 0.0) {
+          cost += kOtherBendSidePenalty_s;
         }
         if (cost < best_cost) {
           best_cost = cost;

@@ -134,6 +134,22 @@ TEST(Navigator, OnANearlyStraightShaftPushedByFlow_CathNavDoesNotKeepTurningTheH
                                    << arrived_fitting << ")";
 }
 
+TEST(Navigator, CathNavKeepsTheBendOnTheKnobsSideWhenTheMirrorWouldBeReachedSooner) {
+  // Bent 25° by the knob at +20°. The target needs a 3° bend in the opposite direction: the
+  // mirror (knob −11°, no twist: 31° of knob, 0.8 s) is reached sooner than the same side (knob
+  // +11°, half a turn of twist: 0.9 s), but it takes the knob through the dead zone and its play.
+  FakeCathLab lab(navtest::nominalActuation(), {127.0, 0.0, 20.0});
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  lab.setReferenceTracker(reachableTarget(lab, 0.0, kPi, 22 * kDegToRad));
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0)) << nav.status().message;
+  ASSERT_FALSE(lab.moves().empty());
+  for (const auto& m : lab.moves()) EXPECT_GT(m.target.knob_deg, 0.0) << "a move crossed to the mirror bend";
+  EXPECT_EQ(lab.violations(), 0);
+}
+
 TEST(Navigator, BaselineFollowsTheThesisStepsOneAxisAtATime) {
   FakeCathLab lab;
   Navigator nav = makeNavigator(ControllerKind::Baseline, lab);

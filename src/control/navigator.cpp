@@ -17,6 +17,8 @@ constexpr double kMaxCorrectedResidualMm = 3.0;
 // Added to the reach time of a joint solution that bends the shaft to the other side of the
 // knob's current one: longer than any move, so it only decides when nothing else is in range.
 constexpr double kOtherBendSidePenalty_s = 10.0;
+// … for bends smaller than this (the dead zone's neighbourhood, where the maps are least sure).
+constexpr double kOtherBendSideMaxDeflectionRad = 10.0 * kDegToRad;
 
 void need(bool ok, const char* field, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("NavigatorParams.") + field + ": " + what);
@@ -1031,12 +1033,16 @@ MotionCommand Navigator::cathnavMove(const model::ShaftJoints& q_a, const Eigen:
           cost = std::max(cost, std::abs(model::handleValue(h, a) - model::handleValue(from, a)) /
                                     limits_.max_speed_units_s[static_cast<int>(a)]);
         }
-        // Keep the bend on the side the knob is on. Crossing to the mirror bend takes the knob
+        // A small bend stays on the side the knob is on. Crossing to the mirror takes the knob
         // through the whole dead zone and its reversal play, which the maps know only roughly:
         // near a straight shaft the chooser otherwise flipped sides every move, the tip jumping
-        // between a straight and an over-bent shaft (random protocol, seeds 1–24: 2289 -> 2312
-        // of 2400). A candidate on the other side is taken only when no same-side one is in range.
-        if (std::abs(from.knob_deg) > 0.5 * maps_.knob().params().dead_zone_deg && h.knob_deg * from.knob_deg < 0.0) {
+        // between a straight and an over-bent shaft. Such a candidate is taken only when no
+        // same-side one is in range. A large bend on the other side is another pose the maps
+        // reach well; forcing half a turn of twist instead made the live low-RA approach stall.
+        // Random protocol, seeds 1–24: 2289 of 2400 without the rule, 2312 with it for any bend,
+        // 2323 with it for bends under 10°.
+        if (std::abs(from.knob_deg) > 0.5 * maps_.knob().params().dead_zone_deg && h.knob_deg * from.knob_deg < 0.0 &&
+            std::abs(model::kHalfPi - c.theta3_rad) < kOtherBendSideMaxDeflectionRad) {
           cost += kOtherBendSidePenalty_s;
         }
         if (cost < best_cost) {

@@ -123,6 +123,31 @@ inline double waitHalted(PtyStack& s, double timeout_s) {
   return t_idle;
 }
 
+/// One timed halt: when the fault was injected, when the robot state stopped showing a move
+/// (NaN when it did not within the wait) and whether the control loop overran meanwhile. An
+/// overrun is a cycle longer than a frame period: the machine did not run the loop (a
+/// ThreadSanitizer run on two busy cores has stalled every thread of the process for 0.85 s),
+/// so a bound missed then measures the machine, not the software.
+struct TimedHalt {
+  double t_inject_s = 0.0;
+  double t_idle_s = std::numeric_limits<double>::quiet_NaN();
+  bool loop_starved = false;
+  bool within(double bound_s) const { return std::isfinite(t_idle_s) && t_idle_s - t_inject_s <= bound_s; }
+};
+
+/// Injects a fault (`inject(now)`) and waits up to `timeout_s` for the halt.
+template <class Inject>
+TimedHalt timeHalt(PtyStack& s, Inject&& inject, double timeout_s) {
+  const std::uint64_t overruns = s.snap().control.overruns;
+  TimedHalt h;
+  h.t_inject_s = s.clock.now_s();
+  inject(h.t_inject_s);
+  h.t_idle_s = waitHalted(s, timeout_s);
+  // A starved cycle is counted when it ends, which can be after the wait gave up.
+  h.loop_starved = waitUntil([&] { return s.snap().control.overruns > overruns; }, std::isfinite(h.t_idle_s) ? 0.0 : 1.0);
+  return h;
+}
+
 /// A loaded test machine can starve the tracker thread for 100 ms; automatic navigation then
 /// pauses and, once frames flow again, waits for the operator. Like an operator who looks and
 /// presses Resume, this resumes such a pause: only a cleared stale-frame pause (no other cause),

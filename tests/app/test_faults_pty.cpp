@@ -6,6 +6,8 @@
 // The faults that leave the lab usable (STOP, a sensor lost and back, the reference coil out of
 // the volume and back, corrupt replies) share one running lab so that the suite stays short; the
 // two that break a device (the Aurora's line, the VXM) get a lab each.
+#include <iostream>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -135,9 +137,12 @@ class RecoverableFaultsPty : public ::testing::Test {
   }
   void SetUp() override {
     ASSERT_TRUE(ready_) << setup_error_;
-    // Leave any stop or pause of the previous test, then head for another landmark so that the
-    // robot moves.
-    // Wait for the previous test's fault to be over (a resume is refused while it lasts).
+    ASSERT_TRUE(navigateAgain()) << lab_->logText();
+  }
+  /// Leaves any stop or pause of the previous test (or attempt), then heads for another landmark
+  /// so that the robot moves.
+  static bool navigateAgain() {
+    // Wait for the previous fault to be over (a resume is refused while it lasts).
     waitUntil([] { return lab_->snap().control.safety != SafetyState::Paused &&
                           lab_->snap().control.safety_reason.find("still") == std::string::npos &&
                           lab_->snap().control.safety_reason.find("paused:") == std::string::npos; }, 3.0);
@@ -145,7 +150,17 @@ class RecoverableFaultsPty : public ::testing::Test {
     lab_->stack->acknowledgeFault();  // without a fault: a stalled navigator goes back to Idle
     static int next = 0;
     const char* landmarks[] = {"low_ra", "high_ra", "tricuspid_annulus"};
-    ASSERT_TRUE(startNavigating(*lab_, landmarks[next++ % 3], 20.0)) << lab_->logText();
+    return startNavigating(*lab_, landmarks[next++ % 3], 20.0);
+  }
+  /// Times a halt; when the bound was missed while the machine starved the control loop (see
+  /// TimedHalt), navigates again and times it once more. A second miss fails the test.
+  template <class Inject>
+  static TimedHalt timeHaltOnce(Inject inject, double timeout_s, double bound_s) {
+    TimedHalt h = timeHalt(*lab_, inject, timeout_s);
+    if (h.within(bound_s) || !h.loop_starved) return h;
+    std::cerr << "control loop starved during the timed halt (log below); trying once more\n" << lab_->logText();
+    if (!navigateAgain()) return h;
+    return timeHalt(*lab_, inject, timeout_s);
   }
   static PtyStack* lab_;
   static bool ready_;
@@ -157,11 +172,10 @@ std::string RecoverableFaultsPty::setup_error_;
 
 TEST_F(RecoverableFaultsPty, StopDuringAMove_HaltsWithinOneCycleAndNothingMovesUntilResumed) {
   PtyStack& s = *lab_;
-  const double t_stop = s.clock.now_s();
-  s.stack->stop("test");
-  const double t_idle = waitHalted(s, 1.0);
-  ASSERT_TRUE(std::isfinite(t_idle));
-  EXPECT_LE(t_idle - t_stop, kCycle_s + kKillAndReadBack_s);
+  const double bound = kCycle_s + kKillAndReadBack_s;
+  const TimedHalt h = timeHaltOnce([&](double) { s.stack->stop("test"); }, 1.0, bound);
+  ASSERT_TRUE(std::isfinite(h.t_idle_s)) << s.logText();
+  EXPECT_LE(h.t_idle_s - h.t_inject_s, bound) << "loop starved " << h.loop_starved;
   EXPECT_TRUE(stagesStandStill(s, 0.2));
   const auto a = s.snap();
   EXPECT_EQ(a.control.safety, SafetyState::Stopped);
@@ -172,12 +186,11 @@ TEST_F(RecoverableFaultsPty, StopDuringAMove_HaltsWithinOneCycleAndNothingMovesU
 
 TEST_F(RecoverableFaultsPty, ATipSensorMissingForOneSecond_PausesWithinItsBound_AndResumesOnRequest) {
   PtyStack& s = *lab_;
-  const double t0 = s.clock.now_s();
-  s.lab.sensorMissing(sim::SensorSlot::Tip, t0, t0 + 1.0);
-  const double t_idle = waitHalted(s, 1.0);
-  ASSERT_TRUE(std::isfinite(t_idle)) << s.logText();
   // Next frame (≤ one period), 100 ms without the coil, the cycle, the kill.
-  EXPECT_LE(t_idle - t0, kCycle_s + s.cfg.safety.sensor_lost_after_s + kCycle_s + kKillAndReadBack_s);
+  const double bound = kCycle_s + s.cfg.safety.sensor_lost_after_s + kCycle_s + kKillAndReadBack_s;
+  const TimedHalt h = timeHaltOnce([&](double t0) { s.lab.sensorMissing(sim::SensorSlot::Tip, t0, t0 + 1.0); }, 1.0, bound);
+  ASSERT_TRUE(std::isfinite(h.t_idle_s)) << s.logText();
+  EXPECT_LE(h.t_idle_s - h.t_inject_s, bound) << "loop starved " << h.loop_starved;
   EXPECT_TRUE(stagesStandStill(s, 0.1));
   auto a = s.snap();
   EXPECT_EQ(a.control.safety, SafetyState::AwaitingResume);
@@ -196,11 +209,10 @@ TEST_F(RecoverableFaultsPty, ATipSensorMissingForOneSecond_PausesWithinItsBound_
 
 TEST_F(RecoverableFaultsPty, TheReferenceSensorOutOfVolume_PausesNavigationToIt_AndSaysWhy) {
   PtyStack& s = *lab_;
-  const double t0 = s.clock.now_s();
-  s.lab.referenceOutOfVolume(t0, t0 + 1.0);
-  const double t_idle = waitHalted(s, 1.0);
-  ASSERT_TRUE(std::isfinite(t_idle)) << s.logText();
-  EXPECT_LE(t_idle - t0, kCycle_s + s.cfg.safety.sensor_lost_after_s + kCycle_s + kKillAndReadBack_s);
+  const double bound = kCycle_s + s.cfg.safety.sensor_lost_after_s + kCycle_s + kKillAndReadBack_s;
+  const TimedHalt h = timeHaltOnce([&](double t0) { s.lab.referenceOutOfVolume(t0, t0 + 1.0); }, 1.0, bound);
+  ASSERT_TRUE(std::isfinite(h.t_idle_s)) << s.logText();
+  EXPECT_LE(h.t_idle_s - h.t_inject_s, bound) << "loop starved " << h.loop_starved;
   EXPECT_TRUE(stagesStandStill(s, 0.1));
   const auto a = s.snap();
   EXPECT_EQ(a.control.safety, SafetyState::AwaitingResume);

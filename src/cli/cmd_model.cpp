@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "args.hpp"
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/config/app_config.hpp"
 #include "cathnav/model/kinematics.hpp"
 #include "commands.hpp"
@@ -12,7 +13,7 @@
 namespace cathnav::cli {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = kDegToRad;
 
 model::CatheterParams catheterFrom(const Args& a) {
   return config::loadAppConfig(a.str("config", config::defaultConfigPath())).catheter;
@@ -117,7 +118,7 @@ int runIk(const std::vector<std::string>& argv) {
   // d1 is the differential base displacement; the robot's full travel bounds it.
   const auto& travel = cfg.robot.axis(model::Axis::Travel);
   const double travel_span = travel.max_units - travel.min_units;
-  opt.bounds = {-travel_span, travel_span, -3 * M_PI, 3 * M_PI, model::kMinPhysicalTheta3, model::kMaxPhysicalTheta3};
+  opt.bounds = {-travel_span, travel_span, -3 * kPi, 3 * kPi, model::kMinPhysicalTheta3, model::kMaxPhysicalTheta3};
   opt.max_iterations = static_cast<int>(a.integer("max-iterations", 200, 1, 100000));
   opt.tolerance_mm = a.number("tolerance", 1e-3);
   if (!(opt.tolerance_mm > 0)) throw UsageError("option --tolerance must be > 0");
@@ -156,7 +157,7 @@ int runWorkspace(const std::vector<std::string>& argv) {
   // One bending direction, θ3 ∈ [−π/2, π/2]; the other is its mirror image (θ2 + π).
   const auto summary = model::summarizeWorkspace(cfg.catheter);
   const int points = static_cast<int>(std::ceil(180.0 / step_deg)) + 1;
-  const auto profile = model::bendingPlaneProfile(cfg.catheter, -M_PI / 2, M_PI / 2, points);
+  const auto profile = model::bendingPlaneProfile(cfg.catheter, -kPi / 2, kPi / 2, points);
   double sampled_max_r = 0.0;
   for (const auto& p : profile) sampled_max_r = std::max(sampled_max_r, std::abs(p.radial_mm));
   if (a.flag("json")) {

@@ -18,6 +18,7 @@
 
 #include <Eigen/Dense>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/devices/falcon.hpp"
 
 namespace cathnav::devices {
@@ -26,7 +27,6 @@ namespace g = falcon_geometry;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kLegTiltRad = kPi / 12.0;  // libnifalcon OFFSET_ANGLE (15 degrees)
 
 // Degrees of joint rotation per encoder count: one count moves the capstan by

@@ -5,10 +5,11 @@
 #include <limits>
 #include <stdexcept>
 
+#include "cathnav/common/numbers.hpp"
+
 namespace cathnav::session {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct KindDefaults {

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "cathnav/devices/falcon.hpp"
 
 using namespace cathnav;
@@ -278,7 +280,7 @@ TEST(FalconDevice, MissingFirmwareIsAClearError) {
 
 TEST(FalconDevice, NoFalconAttachedIsAClearError) {
   if (novintFalconAttached()) GTEST_SKIP() << "a Falcon is attached; this test would upload a dummy firmware to it";
-  const std::filesystem::path fw = std::filesystem::temp_directory_path() / "cathnav_falcon_test_firmware.bin";
+  const std::filesystem::path fw = std::filesystem::temp_directory_path() / ("cathnav_falcon_test_firmware-" + std::to_string(::getpid()) + ".bin");
   {
     std::ofstream out(fw, std::ios::binary);
     out << "not a firmware";

@@ -12,6 +12,7 @@
 #include "cathnav/ui/calibration_session.hpp"
 #include "cathnav/ui/console_perf.hpp"
 #include "cathnav/ui/fault_advice.hpp"
+#include "ui_test_support.hpp"
 
 namespace cathnav::ui {
 namespace {
@@ -172,9 +173,7 @@ TEST(CalibrationSession, ResultWithoutSamplesIsAClearError) {
   EXPECT_THROW(cal.result(), std::logic_error);
 }
 
-fs::path tempCopyOfShippedConfig(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "cathnav_test_ui";
-  fs::create_directories(dir);
+fs::path tempCopyOfShippedConfig(const fs::path& dir, const std::string& name) {
   const fs::path p = dir / name;
   fs::copy_file(fs::path(CATHNAV_SOURCE_DIR) / "config" / "cathnav.toml", p, fs::copy_options::overwrite_existing);
   return p;
@@ -188,7 +187,8 @@ std::string slurp(const fs::path& p) {
 }
 
 TEST(SaveCalibration, RewritesTheThreeVectorsAndKeepsEverythingElse) {
-  const fs::path p = tempCopyOfShippedConfig("save_ok.toml");
+  const cathnav::ui::testing::TempDir dir;  // a fresh one: no file of an earlier run can stand in for this one's
+  const fs::path p = tempCopyOfShippedConfig(dir.path, "save_ok.toml");
   const std::string before = slurp(p);
   model::CalibrationVectors v;
   v.v1_sensor = {0.1, -1.6, 4.2};
@@ -205,8 +205,8 @@ TEST(SaveCalibration, RewritesTheThreeVectorsAndKeepsEverythingElse) {
 }
 
 TEST(SaveCalibration, AFileWithoutTheVectorsIsRefusedAndLeftAlone) {
-  const fs::path p = fs::temp_directory_path() / "cathnav_test_ui" / "no_calibration.toml";
-  fs::create_directories(p.parent_path());
+  const cathnav::ui::testing::TempDir dir;
+  const fs::path p = dir.path / "no_calibration.toml";
   {
     std::ofstream out(p);
     out << "schema_version = 1\n[catheter]\nbending_length_mm = 50.0\n";

@@ -176,8 +176,8 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   // The live distance came down from where it started.
   EXPECT_GT(plots->points(PlotsPanel::DistanceLive).front().y(), plots->points(PlotsPanel::DistanceLive).back().y() + 3.0);
 
-  const fs::path dir = fs::temp_directory_path() / "cathnav_test_ui";
-  fs::create_directories(dir);
+  const TempDir tmp;  // a fresh one: a plots.csv of an earlier run cannot stand in for this one's
+  const fs::path& dir = tmp.path;
   const QString csv = QString::fromStdString((dir / "plots.csv").string());
   const QString png = QString::fromStdString((dir / "plots.png").string());
   ASSERT_TRUE(window_->plotsPanel()->exportCsv(csv));
@@ -322,9 +322,8 @@ TEST_F(ConsoleOnSimulatedLab, StopTrackingStopsTheFramesAndStartTrackingBringsTh
 
 TEST_F(ConsoleOnSimulatedLab, CalibrationWizardCompletesOnSimulatedDataAndSavesTheVectors) {
   connectAndWaitReady();
-  const fs::path dir = fs::temp_directory_path() / "cathnav_test_ui";
-  fs::create_directories(dir);
-  const fs::path cfg = dir / "wizard.toml";
+  const TempDir tmp;
+  const fs::path cfg = tmp.path / "wizard.toml";
   fs::copy_file(sourceConfig("cathnav.toml"), cfg, fs::copy_options::overwrite_existing);
 
   CalibrationWizard* w = window_->openCalibrationWizard();

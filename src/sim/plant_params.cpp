@@ -93,6 +93,8 @@ PlantParams plantParamsFromToml(config::TomlReader& r) {
   tw.backlash_deg = r.number("twist.backlash_deg", 0.0, 90.0);
   tw.windup_per_deg = r.number("twist.windup_per_deg", 0.0, 0.5);
   tw.offset_deg = r.number("twist.offset_deg", -360.0, 360.0);
+  tw.stick_slip_deg = r.number("twist.stick_slip_deg", 0.0, 10.0);
+  tw.stick_slip_period_deg = r.number("twist.stick_slip_period_deg", 0.1, 90.0);
   if (tw.k2 / (1.0 - tw.windup_per_deg) > 1.0 + 1e-12) {
     fail(r, "twist.windup_per_deg",
          "k2 / (1 - windup_per_deg) exceeds 1: unwinding would turn the shaft more than the handle (§3.7)");

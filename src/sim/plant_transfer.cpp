@@ -6,7 +6,6 @@
 
 #include "cathnav/common/numbers.hpp"
 
-
 namespace cathnav::sim {
 
 PlayOperator::PlayOperator(double base_half_width, double growth) : h0_(base_half_width), beta_(growth) {
@@ -59,16 +58,41 @@ void KnobTransfer::reset(double knob_deg) {
 // ---- twist -----------------------------------------------------------------------------
 
 TwistTransfer::TwistTransfer(const TwistTransferParams& p) : p_(p), play_(0.5 * p.backlash_deg, p.windup_per_deg) {
-  theta2_deg_ = p_.offset_deg;
+  if (p_.stick_slip_deg < 0.0 || !(p_.stick_slip_period_deg > 0.0))
+    throw std::invalid_argument("TwistTransfer: stick-slip height must be >= 0 and its period > 0");
+  free_deg_ = theta2_deg_ = p_.offset_deg;
 }
 
 double TwistTransfer::step(double twist_deg) {
-  theta2_deg_ = p_.k2 * play_.step(twist_deg) + p_.offset_deg;  // (2.25)
+  free_deg_ = p_.k2 * play_.step(twist_deg) + p_.offset_deg;  // (2.25)
+  theta2_deg_ = p_.stick_slip_deg > 0.0 ? stickSlip(free_deg_) : free_deg_;
   return theta2_deg_;
+}
+
+double TwistTransfer::stickSlip(double free_deg) const {
+  const double D = p_.stick_slip_deg, P = p_.stick_slip_period_deg, th = theta2_deg_;
+  const double c = 1.0 + D / P;  // slope of θ ± h(θ) inside one cell
+  auto cellOf = [&](double x) { return std::floor(x / P); };
+  if (free_deg > th + D * (th / P - cellOf(th))) {
+    // Forward: the least θ' ≥ θ with θ' + h₊(θ') ≥ free. Inside cell k, θ' + h₊ = c·θ' − D·k.
+    for (double k = cellOf(th);; k += 1.0) {
+      const double x = (free_deg + D * k) / c;
+      if (x < (k + 1.0) * P) return std::max(x, std::max(th, k * P));
+    }
+  }
+  if (free_deg < th - D * (1.0 - (th / P - cellOf(th)))) {
+    // Backward: the greatest θ' ≤ θ with θ' − h₋(θ') ≤ free. Inside cell k, θ' − h₋ = c·θ' − D·(k + 1).
+    for (double k = cellOf(th);; k -= 1.0) {
+      const double x = (free_deg + D * (k + 1.0)) / c;
+      if (x >= k * P) return std::min(x, th);
+    }
+  }
+  return th;  // inside the band: the shaft sticks
 }
 
 void TwistTransfer::reset(double twist_deg) {
   play_.reset(0.0);
+  free_deg_ = theta2_deg_ = p_.offset_deg;  // relaxed at the handle zero, then moved to twist_deg
   step(twist_deg);
 }
 

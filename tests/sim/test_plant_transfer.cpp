@@ -131,7 +131,12 @@ TEST_F(KnobTransferTest, LineFitsAboveTheDeadZoneHaveAboutOneDegreeRmse) {
 
 class TwistTransferTest : public ::testing::Test {
  protected:
-  TwistTransferParams p = testing::defaultPlantParams().twist;
+  /// The (2.25) element alone; the stick-slip after it has its own tests below.
+  TwistTransferParams p = [] {
+    TwistTransferParams t = testing::defaultPlantParams().twist;
+    t.stick_slip_deg = 0.0;
+    return t;
+  }();
 
   double deadBandAfterReversalAt(double reversal_deg) const {
     TwistTransfer twist(p);
@@ -180,6 +185,100 @@ TEST_F(TwistTransferTest, NeverTurnsTheShaftMoreThanTheHandle) {
     handle = next;
     prev = now;
   }
+}
+
+// ---- twist stick-slip ---------------------------------------------------------------------
+
+class TwistStickSlip : public ::testing::Test {
+ protected:
+  TwistTransferParams p = testing::defaultPlantParams().twist;
+  void SetUp() override { ASSERT_GT(p.stick_slip_deg, 0.0) << "the shipped plant has shaft stick-slip"; }
+};
+
+TEST_F(TwistStickSlip, TheShaftLagsTheTorqueFreeAngleByAtMostItsHeight_AndCatchesUpInSlips) {
+  TwistTransfer twist(p);
+  twist.step(0.0);
+  double prev = twist.theta2_deg();
+  int slips = 0;
+  double min_lag = 1e9, max_lag = -1e9;
+  for (int i = 1; i <= 8000; ++i) {  // 0 → 400° of handle in 0.05° steps
+    const double now = twist.step(0.05 * i);
+    const double lag = twist.torqueFreeTheta2_deg() - now;
+    if (twist.torqueFreeTheta2_deg() > p.offset_deg + 1.0) {  // past the reversal play
+      min_lag = std::min(min_lag, lag);
+      max_lag = std::max(max_lag, lag);
+    }
+    EXPECT_GE(now, prev - 1e-12);  // a forward move never turns the shaft back
+    if (now - prev > 0.5 * p.stick_slip_deg * p.stick_slip_period_deg / (p.stick_slip_period_deg + p.stick_slip_deg)) ++slips;
+    prev = now;
+  }
+  EXPECT_GE(min_lag, -1e-9);
+  EXPECT_LE(max_lag, p.stick_slip_deg + 1e-9);
+  EXPECT_GT(max_lag - min_lag, 0.9 * p.stick_slip_deg * p.stick_slip_period_deg / (p.stick_slip_period_deg + p.stick_slip_deg));
+  // One slip per cell of the texture the shaft crosses.
+  const double cells = (twist.theta2_deg() - p.offset_deg) / p.stick_slip_period_deg;
+  EXPECT_NEAR(slips, cells, 2.0);
+}
+
+TEST_F(TwistStickSlip, DoesNotDependOnHowFinelyAMoveIsSampled) {
+  // The element is rate independent like the others: one step to the target or 1000 small ones
+  // leave the shaft at the same angle, whatever the history.
+  TwistTransfer coarse(p), fine(p);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> target(-540.0, 540.0);
+  double handle = 0.0;
+  for (int leg = 0; leg < 60; ++leg) {
+    const double next = target(rng);
+    coarse.step(next);
+    for (int i = 1; i <= 1000; ++i) fine.step(handle + (next - handle) * i / 1000.0);
+    ASSERT_NEAR(coarse.theta2_deg(), fine.theta2_deg(), 1e-9) << "leg " << leg;
+    handle = next;
+  }
+}
+
+TEST_F(TwistStickSlip, TheTorqueFreeAngleStillNeverTurnsMoreThanTheHandle_AndTheShaftStaysWithinTheBand) {
+  // §3.7 holds for (2.25); the shaft itself can slip by more than a small handle step (the
+  // torsion stored while it stuck), but never leaves the stick band around the torque-free angle.
+  TwistTransfer twist(p);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> step(-40.0, 40.0);
+  double handle = 0.0;
+  twist.step(handle);
+  double prev_free = twist.torqueFreeTheta2_deg();
+  for (int i = 0; i < 5000; ++i) {
+    const double next = std::clamp(handle + step(rng), -540.0, 540.0);
+    twist.step(next);
+    EXPECT_LE(std::abs(twist.torqueFreeTheta2_deg() - prev_free), std::abs(next - handle) + 1e-9);
+    EXPECT_LE(std::abs(twist.theta2_deg() - twist.torqueFreeTheta2_deg()), p.stick_slip_deg + 1e-9);
+    handle = next;
+    prev_free = twist.torqueFreeTheta2_deg();
+  }
+}
+
+TEST_F(TwistStickSlip, AReversalHoldsTheShaftForTheStickBandAsWellAsTheBacklash) {
+  TwistTransferParams without = p;
+  without.stick_slip_deg = 0.0;
+  auto band = [](const TwistTransferParams& q) {
+    TwistTransfer twist(q);
+    for (int i = 0; i <= 600; ++i) twist.step(60.0 * i / 600.0);
+    const double held = twist.theta2_deg();
+    double t = 60.0;
+    while (t > -540.0 && std::abs(twist.step(t) - held) < 1e-9) t -= 0.01;
+    return 60.0 - t;
+  };
+  // The torque-free angle has to cross the band (at most the height) at slope ≈ k2.
+  const double extra = band(p) - band(without);
+  EXPECT_GT(extra, 0.0);
+  EXPECT_LE(extra, p.stick_slip_deg / (p.k2 / (1.0 + p.windup_per_deg)) + 0.05);
+}
+
+TEST(TwistTransferParams, ANegativeStickSlipOrAZeroPeriodIsRefused) {
+  TwistTransferParams p = testing::defaultPlantParams().twist;
+  p.stick_slip_deg = -0.1;
+  EXPECT_THROW(TwistTransfer{p}, std::invalid_argument);
+  p.stick_slip_deg = 1.0;
+  p.stick_slip_period_deg = 0.0;
+  EXPECT_THROW(TwistTransfer{p}, std::invalid_argument);
 }
 
 TEST(TranslationTransfer, DistalShaftNeverMovesMoreThanTheHandle) {

@@ -39,6 +39,11 @@ struct TwistTransferParams {
   double backlash_deg = 6.0;     ///< full reversal dead band at zero twist (handle degrees)
   double windup_per_deg = 0.01;  ///< growth of the half dead band per degree of wound twist
   double offset_deg = 0.0;       ///< θ2 at handle twist 0
+  /// Stick-slip of the shaft in its sheath and the vessels: the shaft lags the torque-free angle
+  /// of (2.25) by 0…Δ (this, shaft degrees) and slips forward when the friction texture's cell
+  /// ends; 0 switches it off.
+  double stick_slip_deg = 0.0;
+  double stick_slip_period_deg = 4.0;  ///< shaft degrees per cell of the friction texture (> 0)
 };
 
 /// Handle travel → d1 (2.26): slope k1 ≤ 1 and a reversal dead band, so |Δd1| ≤ |Δtravel|.

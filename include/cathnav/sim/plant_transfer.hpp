@@ -52,11 +52,20 @@ class TwistTransfer {
   explicit TwistTransfer(const TwistTransferParams& p);
   double step(double twist_deg);
   double theta2_deg() const { return theta2_deg_; }
+  /// The shaft angle (2.25) gives without the stick-slip (the torque-free angle).
+  double torqueFreeTheta2_deg() const { return free_deg_; }
   void reset(double twist_deg);
 
  private:
+  /// The stick-slip element: a play whose half-width depends on where the shaft is, a sawtooth
+  /// h₊(θ) = Δ·frac(θ/p) forward and h₋ = Δ − h₊ backward. The shaft takes the nearest angle
+  /// whose band holds the torque-free angle, so the element is rate independent and does not
+  /// depend on how finely a move is sampled; where the sawtooth drops, the shaft slips.
+  double stickSlip(double free_deg) const;
+
   TwistTransferParams p_;
   PlayOperator play_;
+  double free_deg_ = 0.0;
   double theta2_deg_ = 0.0;
 };
 

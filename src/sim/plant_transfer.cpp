@@ -72,15 +72,18 @@ double TwistTransfer::step(double twist_deg) {
 double TwistTransfer::stickSlip(double free_deg) const {
   const double D = p_.stick_slip_deg, P = p_.stick_slip_period_deg, th = theta2_deg_;
   const double c = 1.0 + D / P;  // slope of θ ± h(θ) inside one cell
+  // A non-finite angle passes through as it did without the element (and cannot spin the loops).
+  if (!std::isfinite(free_deg) || !std::isfinite(th)) return free_deg;
   auto cellOf = [&](double x) { return std::floor(x / P); };
-  if (free_deg > th + D * (th / P - cellOf(th))) {
+  const double frac = th / P - cellOf(th);  // where the shaft is inside its cell of the texture
+  if (free_deg > th + D * frac) {
     // Forward: the least θ' ≥ θ with θ' + h₊(θ') ≥ free. Inside cell k, θ' + h₊ = c·θ' − D·k.
     for (double k = cellOf(th);; k += 1.0) {
       const double x = (free_deg + D * k) / c;
       if (x < (k + 1.0) * P) return std::max(x, std::max(th, k * P));
     }
   }
-  if (free_deg < th - D * (1.0 - (th / P - cellOf(th)))) {
+  if (free_deg < th - D * (1.0 - frac)) {
     // Backward: the greatest θ' ≤ θ with θ' − h₋(θ') ≤ free. Inside cell k, θ' − h₋ = c·θ' − D·(k + 1).
     for (double k = cellOf(th);; k -= 1.0) {
       const double x = (free_deg + D * (k + 1.0)) / c;

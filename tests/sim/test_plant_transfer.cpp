@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -270,6 +271,13 @@ TEST_F(TwistStickSlip, AReversalHoldsTheShaftForTheStickBandAsWellAsTheBacklash)
   const double extra = band(p) - band(without);
   EXPECT_GT(extra, 0.0);
   EXPECT_LE(extra, p.stick_slip_deg / (p.k2 / (1.0 + p.windup_per_deg)) + 0.05);
+}
+
+TEST_F(TwistStickSlip, ANonFiniteHandleAnglePassesThroughInsteadOfHanging) {
+  TwistTransfer twist(p);
+  twist.step(30.0);
+  EXPECT_FALSE(std::isfinite(twist.step(std::numeric_limits<double>::infinity())));
+  EXPECT_FALSE(std::isfinite(twist.step(std::numeric_limits<double>::quiet_NaN())));
 }
 
 TEST(TwistTransferParams, ANegativeStickSlipOrAZeroPeriodIsRefused) {

@@ -60,6 +60,10 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
   p.actuation.translation = {a.travel_slope, 0.0, a.travel_slope * a.travel_backlash_mm};
   p.actuation.twist = {a.twist_slope, 0.0, a.twist_slope * a.twist_backlash_deg};
   p.actuation.knob = {a.knob_slope, a.knob_dead_zone_deg, a.knob_k3};
+  if (!baseline && k.cathnav.knob_hysteresis == "play") {
+    p.actuation.knob.hysteresis = control::KnobHysteresis::Play;
+    p.actuation.knob.cam_ratio = k.cathnav.knob_cam_ratio;
+  }
   p.identify_online = !baseline && k.cathnav.identify_online;
   p.identification.rls = {k.rls_forgetting, 100.0, 1e5};
   p.identification.motion_threshold = 0.05;

@@ -139,7 +139,16 @@ AppConfig appConfigFromToml(TomlReader& r) {
   kc.straight_shaft_deg = r.number("controller.cathnav.straight_shaft_deg", 0.0, 44.0);
   kc.stall_min_expected_mm = r.number("controller.cathnav.stall_min_expected_mm", 0, 50);
   kc.max_move_mm = r.number("controller.cathnav.max_move_mm", 0.5, 200);
+  kc.knob_hysteresis = r.string("controller.cathnav.knob_hysteresis", {"reversal_lines", "play"});
+  kc.knob_cam_ratio = r.number("controller.cathnav.knob_cam_ratio", 0, 10);
+  if (kc.knob_hysteresis == "play" && 0.5 * kc.knob_cam_ratio * (1.0 - ka.knob_k3) >= 1.0) {
+    throw ConfigError(r.fileName() + ": key 'controller.cathnav.knob_cam_ratio': r_cam(1 − knob_k3)/2 must be < 1 for the play model");
+  }
   kc.identify_online = r.boolean("controller.cathnav.identify_online");
+  if (kc.identify_online && kc.knob_hysteresis == "play") {
+    throw ConfigError(r.fileName() + ": key 'controller.cathnav.identify_online': the online identification fits the "
+                      "reversal-line knob model; set knob_hysteresis = \"reversal_lines\" to use it");
+  }
   kc.stall_max_recoveries = static_cast<int>(r.integer("controller.cathnav.stall_max_recoveries", 0, 10));
   kc.stall_backoff_mm = r.number("controller.cathnav.stall_backoff_mm", 0, 50);
 

@@ -16,6 +16,31 @@ void validate(const KnobParams& p) {
   detail::requirePositive(p.slope, "KnobParams.slope");
   detail::requireNonNegative(p.dead_zone_deg, "KnobParams.dead_zone_deg");
   detail::requireInRange(p.backlash_factor_k3, 0.0, 1.0, "KnobParams.backlash_factor_k3");
+  if (p.hysteresis != KnobHysteresis::ReversalLines && p.hysteresis != KnobHysteresis::Play)
+    detail::badParam("KnobParams.hysteresis", "is not a known model", static_cast<double>(static_cast<int>(p.hysteresis)));
+  detail::requireNonNegative(p.cam_ratio, "KnobParams.cam_ratio");
+  detail::requireNonNegative(p.min_backlash_deg, "KnobParams.min_backlash_deg");
+  // The band's half-width grows by β = r_cam(1 − k3)/2 per degree of u; β ≥ 1 would let the band
+  // outrun the knob and the engaged angle could never be pushed.
+  if (p.hysteresis == KnobHysteresis::Play && 0.5 * p.cam_ratio * (1.0 - p.backlash_factor_k3) >= 1.0)
+    detail::badParam("KnobParams.cam_ratio", "r_cam(1 − k3)/2 must be < 1 for the play model", p.cam_ratio);
+}
+
+double DeflectionMap::playHalfWidth(double u) const {
+  return 0.5 * (params_.min_backlash_deg + params_.cam_ratio * (1.0 - params_.backlash_factor_k3) * std::abs(u));
+}
+
+double DeflectionMap::playPushed(double x, MotionDirection d) const {
+  // Lower edge pushed (Positive): u + h(u) = x; upper edge (Negative): u − h(u) = x, with
+  // h(u) = h0 + β|u|. Each is linear on either side of u = 0; the side is the sign of the result.
+  const double h0 = 0.5 * params_.min_backlash_deg;
+  const double beta = 0.5 * params_.cam_ratio * (1.0 - params_.backlash_factor_k3);
+  if (d == MotionDirection::Positive) {
+    const double up = (x - h0) / (1.0 + beta);
+    return up >= 0.0 ? up : (x - h0) / (1.0 - beta);
+  }
+  const double down = (x + h0) / (1.0 + beta);
+  return down <= 0.0 ? down : (x + h0) / (1.0 - beta);
 }
 
 DeflectionMap::DeflectionMap(const KnobParams& params, double initial_knob_deg, MotionDirection initial_direction)
@@ -31,6 +56,8 @@ DeflectionMap::DeflectionMap(const KnobParams& params, double initial_knob_deg, 
       direction_(initial_direction) {
   validate(params_);
   detail::requireFinite(initial_knob_deg, "DeflectionMap initial_knob_deg");
+  // Play: the knob reached its angle moving in initial_direction, so it pushes that band edge.
+  if (params_.hysteresis == KnobHysteresis::Play) engaged_deg_ = playPushed(initial_knob_deg, initial_direction);
 }
 
 void DeflectionMap::setParams(const KnobParams& params) {
@@ -67,6 +94,16 @@ double DeflectionMap::update(double knob_deg) {
   if (!std::isfinite(knob_deg)) detail::badParam("DeflectionMap::update knob_deg", "must be finite", knob_deg);
   if (knob_deg == knob_deg_) return theta3Rad();
   const MotionDirection d = knob_deg > knob_deg_ ? MotionDirection::Positive : MotionDirection::Negative;
+  if (params_.hysteresis == KnobHysteresis::Play) {
+    const double pushed = playPushed(knob_deg, d);
+    const double u = d == MotionDirection::Positive ? std::max(engaged_deg_, pushed) : std::min(engaged_deg_, pushed);
+    following_line_ = u == pushed;
+    if (d != direction_) last_reversal_deg_ = knob_deg_;
+    direction_ = d;
+    engaged_deg_ = u;
+    knob_deg_ = knob_deg;
+    return theta3Rad();
+  }
   if (d != direction_) {
     line(d) = candidateLine(d);
     last_reversal_deg_ = knob_deg_;
@@ -93,6 +130,10 @@ double DeflectionMap::knobForTheta3(double theta3_rad) const {
   }
   if (u_target == engaged_deg_) return knob_deg_;
   const MotionDirection d = u_target > engaged_deg_ ? MotionDirection::Positive : MotionDirection::Negative;
+  if (params_.hysteresis == KnobHysteresis::Play) {
+    // The knob angle whose band edge sits at u_target.
+    return d == MotionDirection::Positive ? u_target + playHalfWidth(u_target) : u_target - playHalfWidth(u_target);
+  }
   return u_target - lineOffsetDeg(d);
 }
 

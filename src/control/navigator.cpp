@@ -14,6 +14,15 @@ namespace {
 // The largest fit residual cathnavMove treats as model error (nominal L and d7 against the
 // catheter's, flow and pressure bending: about 1–2 mm); beyond it the fit, not the model, is off.
 constexpr double kMaxCorrectedResidualMm = 3.0;
+// Bends below this are estimated from the tip coil's axis rather than from the tip position.
+constexpr double kSmallBendRad = 8.0 * kDegToRad;
+// A bend at least this large shows the bending plane well enough (the axis reads ≈ 1° of bias,
+// so the plane to ≈ 10°) to register it against the twist map.
+constexpr double kPlaneRegistrationRad = 6.0 * kDegToRad;
+// The bend a probe move asks for when a task starts on a straight shaft whose plane is unknown.
+constexpr double kProbeBendRad = 10.0 * kDegToRad;
+// Probe moves per task: if two leave the shaft straight, the maps are too far off for a third.
+constexpr int kMaxProbes = 2;
 // Added to the reach time of a joint solution that bends the shaft to the other side of the
 // knob's current one: longer than any move, so it only decides when nothing else is in range.
 constexpr double kOtherBendSidePenalty_s = 10.0;
@@ -82,6 +91,10 @@ void validate(const NavigatorParams& p) {
   validate(p.ik);
   validate(p.actuation);
   if (p.identify_online) validate(p.identification, 3);
+  // The online knob identification fits the reversal lines of (2.21); its estimates would
+  // silently replace a play model with them.
+  need(!(p.identify_online && p.actuation.knob.hysteresis == KnobHysteresis::Play), "identify_online",
+       "cannot run with the play knob model (the identification fits the reversal-line model)");
   need(std::isfinite(p.stall_backoff_mm) && p.stall_backoff_mm >= 0.0, "stall_backoff_mm", "must be ≥ 0");
   need(pos(p.arrival_tolerance_mm), "arrival_tolerance_mm", "must be > 0");
   need(pos(p.hold_tolerance_mm) && p.hold_tolerance_mm >= p.arrival_tolerance_mm, "hold_tolerance_mm",
@@ -352,6 +365,7 @@ void Navigator::engage(NavTask task, double now_s) {
   approach_dir_F_.setZero();
   approach_stage_ = 0;
   fine_moves_ = 0;
+  probes_ = 0;
   last_distance_mm_ = -1.0;
   move_forward_ = false;
   frozen_target_time_s_ = now_s;
@@ -529,7 +543,8 @@ model::ShaftJoints Navigator::onMapBranch(model::ShaftJoints q) const {
   return q;
 }
 
-std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3d& tip_F, bool force_global) {
+std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3d& tip_F, bool force_global,
+                                                            const Eigen::Vector3d& tip_axis_F) {
   JointEstimate r;
   if (!force_global && estimate_valid_) {
     r = refineJoints(catheter_, tip_F, q_est_, move_delta_q_.y(), move_delta_q_.z(), params_.refine);  // (3.9)
@@ -541,7 +556,27 @@ std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3
     r = initializeJoints(catheter_, tip_F, params_.grid, estimate_valid_ ? &q_est_ : nullptr);  // (3.8)
     if (r.status == SolverStatus::Failed) return std::nullopt;
   }
-  model::ShaftJoints q = onMapBranch(r.q);
+  model::ShaftJoints q = r.q;
+  if (params_.kind == ControllerKind::CathNav && tip_axis_F.norm() > 0.5) {
+    // A small bend moves the tip by little more than the nominal model misses it by (the real
+    // straight shaft's tip lies 1–2 mm off the model's axis), so a fit to the tip position reads
+    // that offset as a bend of 1–2° in an arbitrary plane, and the next move twists the handle to
+    // swing it. The tip coil's axis is not fooled: (2.2) turns it by 2(π/2 − θ3) about the
+    // normal of the bending plane at θ2. Below kSmallBendRad the bend is taken from the axis (on
+    // the side the fit chose) and the position offset is left to the model residual.
+    const Eigen::Vector3d t = tip_axis_F.normalized();
+    const double bend = 0.5 * std::acos(std::clamp(t.z(), -1.0, 1.0));
+    const double fit_bend = model::kHalfPi - q.theta3_rad;
+    if (bend < kSmallBendRad && std::abs(fit_bend) < kSmallBendRad) {
+      const double side = fit_bend >= 0.0 ? 1.0 : -1.0;
+      q.theta3_rad = model::kHalfPi - side * bend;
+      if (bend > 1e-3) {
+        const double plane = std::atan2(t.y(), t.x()) + (side > 0.0 ? 0.0 : kPi);
+        q.theta2_rad += wrapToPi(plane - q.theta2_rad);
+      }
+    }
+  }
+  q = onMapBranch(q);  // after the axis: the knob's side decides the mirror of either estimate
   // A nearly straight shaft puts the tip on its axis whatever θ2 is, so the fit's θ2 is tracker
   // noise. Taken at face value it makes the next move turn the handle to "aim" a bend that is not
   // there, the straight shaft does not move, and the next fit asks for another turn: the handle
@@ -549,9 +584,20 @@ std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3
   // straight_shaft_deg θ2 is carried forward by what the twist map says the handle turned.
   const double map_theta2 = maps_.shaft().theta2_rad;
   // (Not in the baseline: the thesis fitted θ2 every time.)
-  if (params_.kind == ControllerKind::CathNav && estimate_valid_ &&
-      std::abs(model::kHalfPi - q.theta3_rad) < params_.straight_shaft_deg * kDegToRad) {
-    q.theta2_rad = q_est_.theta2_rad + (map_theta2 - last_map_theta2_rad_);
+  const double bend = std::abs(model::kHalfPi - q.theta3_rad);
+  if (params_.kind == ControllerKind::CathNav && bend < params_.straight_shaft_deg * kDegToRad) {
+    if (estimate_valid_) {
+      q.theta2_rad = q_est_.theta2_rad + (map_theta2 - last_map_theta2_rad_);
+    } else if (plane_known_) {
+      // A task that starts on a straight shaft: the plane a bend will take is the twist map's θ2
+      // plus the offset the last clear bend showed (kept across tasks; the shaft's bending plane
+      // in F does not change while the catheter stays in place).
+      q.theta2_rad += wrapToPi(map_theta2 + plane_offset_rad_ - q.theta2_rad);
+    }
+  }
+  if (params_.kind == ControllerKind::CathNav && bend >= kPlaneRegistrationRad) {
+    plane_offset_rad_ = wrapToPi(q.theta2_rad - map_theta2);
+    plane_known_ = true;
   }
   last_map_theta2_rad_ = map_theta2;
   q_est_ = q;
@@ -602,7 +648,7 @@ bool Navigator::initialize(double now_s) {
     }
     return false;
   }
-  if (!estimateJoints(m.tip_F, true)) {
+  if (!estimateJoints(m.tip_F, true, m.tip_F - m.o4_F)) {
     sm_.handle(NavEvent::EstimateFailed);
     task_ = NavTask::None;
     status_.message = "initialization: (3.8) found no joint values";
@@ -954,9 +1000,12 @@ MotionCommand Navigator::stepCathNav(double now_s) {
 
   const model::ShaftJoints q_before = q_est_;
   const bool had_estimate = estimate_valid_;
-  const auto q = estimateJoints(tip, false);
+  const auto q = estimateJoints(tip, false, m.tip_F - m.o4_F);
   if (!q) return MotionCommand::none();
   identify(*q);
+  if (!plane_known_ && probes_ < kMaxProbes && std::abs(model::kHalfPi - q->theta3_rad) < params_.straight_shaft_deg * kDegToRad) {
+    return probeMove();
+  }
   if (had_estimate && last_cmd_valid_) {
     // Joint-space PI (fig 3.14): what the last move was meant to do minus what it did. The
     // handle maps are open-loop; play they do not know about shows up here and is made up by
@@ -1080,6 +1129,30 @@ MotionCommand Navigator::cathnavMove(const model::ShaftJoints& q_a, const Eigen:
   status_.sensitivity = sensitivityAt({q_a, best_q});
   move_delta_q_ = dq;
   move_forward_ = true;
+  return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
+}
+
+MotionCommand Navigator::probeMove() {
+  // A straight shaft shows no bending plane, and none has been seen yet: a move planned now
+  // would bend the shaft in a guessed plane, often away from the target and into the wall (a
+  // task started on a straight shaft, 2026-12-22). The knob alone bends the shaft a little, on
+  // the side it is on; the next estimate then registers the plane against the twist map.
+  ++probes_;
+  const model::HandlePosition from = robot_state_.position;
+  model::HandlePosition to = from;
+  const double side = from.knob_deg >= 0.0 ? 1.0 : -1.0;
+  to.knob_deg = maps_.knob().knobForTheta3(model::kHalfPi - side * kProbeBendRad);
+  to = limits_.clampToRange(to);
+  std::array<double, 3> deadband{};
+  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
+  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Simultaneous,
+                                  {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel}, deadband);
+  status_.sensitivity = conservativeSensitivity();
+  status_.message = "probing the bending plane";
+  move_forward_ = false;
+  last_cmd_valid_ = false;
+  last_distance_mm_ = -1.0;
+  move_delta_q_ = Eigen::Vector3d(0.0, 0.0, -side * kProbeBendRad);
   return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
 }
 

@@ -114,3 +114,21 @@ TEST(AppConfig, WrongSchemaVersionIsRejected) {
 TEST(AppConfig, MissingFileIsAClearError) {
   EXPECT_THROW(config::loadAppConfig("/nonexistent/cathnav.toml"), config::ConfigError);
 }
+
+TEST(AppConfig, KnobHysteresisIsAKnownModelAndExcludesTheOnlineIdentification) {
+  auto text = shippedText();
+  ASSERT_THAT(text, HasSubstr("knob_hysteresis = \"play\""));
+  EXPECT_THAT(loadError(std::regex_replace(text, std::regex("knob_hysteresis = \"play\""), "knob_hysteresis = \"springs\"")),
+              HasSubstr("'controller.cathnav.knob_hysteresis'"));
+  // The identification fits the reversal lines of (2.21): with the play model it is refused, with
+  // the reversal lines it loads.
+  const std::string identifying = std::regex_replace(text, std::regex("identify_online = false"), "identify_online = true");
+  EXPECT_THAT(loadError(identifying), HasSubstr("'controller.cathnav.identify_online'"));
+  EXPECT_EQ(loadError(std::regex_replace(identifying, std::regex("knob_hysteresis = \"play\""), "knob_hysteresis = \"reversal_lines\"")), "<no error>");
+  EXPECT_THAT(loadError(std::regex_replace(text, std::regex("knob_cam_ratio = 0.5"), "knob_cam_ratio = 12.0")),
+              HasSubstr("'controller.cathnav.knob_cam_ratio'"));
+  // In range, but with k3 = 0 the band would grow as fast as the knob: r_cam(1 − k3)/2 ≥ 1.
+  const std::string slack = std::regex_replace(text, std::regex("knob_k3 = 0.85"), "knob_k3 = 0.0");
+  EXPECT_THAT(loadError(std::regex_replace(slack, std::regex("knob_cam_ratio = 0.5"), "knob_cam_ratio = 2.5")),
+              HasSubstr("must be < 1"));
+}

@@ -169,6 +169,84 @@ TEST(KnobParams, OutOfRangeValuesAreRejectedByName) {
   EXPECT_THROW(DeflectionMap(steeroCathKnob(), 0.0, MotionDirection::Positive).update(NAN), std::invalid_argument);
 }
 
+// ---- the play reading of (2.24) ------------------------------------------------------------
+
+// r_cam = 0.5, k3 = 0.7: the gap grows by 0.15° per degree of engaged angle, 1° at zero bend.
+KnobParams playKnob() {
+  KnobParams p = steeroCathKnob();
+  p.hysteresis = KnobHysteresis::Play;
+  p.cam_ratio = 0.5;
+  p.min_backlash_deg = 1.0;
+  return p;
+}
+
+TEST(DeflectionMapPlay, AReversalCrossesAGapOfMinPlusRcamTimesOneMinusK3TimesTheBend) {
+  DeflectionMap m(playKnob(), 0.0, MotionDirection::Positive);
+  m.update(30.0);
+  const double u = m.engagedKnobDeg();
+  EXPECT_NEAR(u + 0.5 * (1.0 + 0.15 * u), 30.0, 1e-12);  // the knob pushes the band's lower edge
+  // Backwards the engaged angle stays put until the knob reaches the band's upper edge.
+  const double expected_gap = 1.0 + 0.5 * (1.0 - 0.7) * u;
+  const double starts = knobWhereDeflectionStartsMoving(m, 0.0, 0.001);
+  EXPECT_NEAR(30.0 - starts, expected_gap, 0.002);
+}
+
+TEST(DeflectionMapPlay, SlackDoesNotAccumulateOverReversals) {
+  // The same knob angle reached the same way gives the same bend, whatever small reversals came
+  // between: the band is a function of the bend, not of the history (unlike the reversal lines
+  // of (2.21), whose offsets are measured from Θ_0 and carry over).
+  DeflectionMap m(playKnob(), 14.0, MotionDirection::Positive);
+  const double first = m.deflectionDeg();
+  for (double x : {10.0, 12.0, 8.0, -12.0, -9.0, -13.0, 0.0, 11.0, 9.0}) m.update(x);
+  m.update(14.0);
+  EXPECT_NEAR(m.deflectionDeg(), first, 1e-12);
+  DeflectionMap lines(steeroCathKnob(), 14.0, MotionDirection::Positive);
+  const double lines_first = lines.deflectionDeg();
+  for (double x : {10.0, 12.0, 8.0, -12.0, -9.0, -13.0, 0.0, 11.0, 9.0}) lines.update(x);
+  lines.update(14.0);
+  EXPECT_GT(std::abs(lines.deflectionDeg() - lines_first), 1.0) << "the reversal-line model is expected to drift here";
+}
+
+TEST(DeflectionMapPlay, InverseThenForwardReachesTheRequestedDeflection) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> defl(-75.0, 75.0);
+  DeflectionMap m(playKnob(), 0.0, MotionDirection::Positive);
+  for (int i = 0; i < 200; ++i) {
+    const double want = defl(rng);
+    const double theta3 = kPi / 2.0 - want * kDeg;
+    m.update(m.knobForTheta3(theta3));
+    EXPECT_NEAR(deflectionDegOf(m.theta3Rad()), want, 1e-9) << "step " << i;
+  }
+  // Straight: the knob stops inside the dead zone, at its edge nearest the bend.
+  m.update(30.0);
+  m.update(m.knobForTheta3(kPi / 2.0));
+  EXPECT_DOUBLE_EQ(m.theta3Rad(), kPi / 2.0);
+  EXPECT_NEAR(m.engagedKnobDeg(), 10.0, 1e-12);
+}
+
+TEST(DeflectionMapPlay, StartsOnTheBandEdgeItsDirectionPushed) {
+  const DeflectionMap up(playKnob(), 20.0, MotionDirection::Positive);
+  const DeflectionMap down(playKnob(), 20.0, MotionDirection::Negative);
+  EXPECT_LT(up.engagedKnobDeg(), 20.0);
+  EXPECT_GT(down.engagedKnobDeg(), 20.0);
+  EXPECT_NEAR(down.engagedKnobDeg() - up.engagedKnobDeg(), 1.0 + 0.15 * 0.5 * (up.engagedKnobDeg() + down.engagedKnobDeg()), 1e-9);
+}
+
+TEST(DeflectionMapPlay, NegativeOrRunawayGapsAreRejected) {
+  KnobParams p = playKnob();
+  p.cam_ratio = -0.1;
+  EXPECT_THROW(DeflectionMap(p, 0.0, MotionDirection::Positive), std::invalid_argument);
+  p = playKnob();
+  p.min_backlash_deg = -1.0;
+  EXPECT_THROW(DeflectionMap(p, 0.0, MotionDirection::Positive), std::invalid_argument);
+  p = playKnob();
+  p.cam_ratio = 7.0;  // r_cam(1 − k3)/2 = 1.05: the band would outrun the knob
+  EXPECT_THROW(DeflectionMap(p, 0.0, MotionDirection::Positive), std::invalid_argument);
+  p = playKnob();
+  p.cam_ratio = NAN;
+  EXPECT_THROW(DeflectionMap(p, 0.0, MotionDirection::Positive), std::invalid_argument);
+}
+
 // ---------------------------------------------------------------------------------------------
 
 LinearPlayParams twistParams() { return {0.85, -6.0, 6.0}; }  // k2, B2 per direction (deg)

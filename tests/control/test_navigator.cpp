@@ -134,6 +134,89 @@ TEST(Navigator, OnANearlyStraightShaftPushedByFlow_CathNavDoesNotKeepTurningTheH
                                    << arrived_fitting << ")";
 }
 
+/// The joints the navigator estimated when it planned its first move toward a target 20° of bend
+/// away, from a shaft held at `knob_deg` whose tip coil flow pushes `push_mm` sideways.
+model::ShaftJoints firstEstimate(ControllerKind kind, double knob_deg, const Eigen::Vector3d& push_mm, model::ShaftJoints* truth) {
+  FakeCathLab lab(navtest::nominalActuation(), {127.0, 0.0, knob_deg});
+  lab.setTipPush(push_mm);
+  Navigator nav = makeNavigator(kind, lab);
+  warmUp(lab, nav);
+  *truth = lab.joints();
+  lab.setReferenceTracker(reachableTarget(lab, 5.0, 0.0, -20 * kDegToRad));
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  EXPECT_TRUE(runUntil(lab, nav, [&] { return nav.status().moves_issued > 0; }, 20.0)) << nav.status().message;
+  return nav.status().q_a;
+}
+
+TEST(Navigator, CathNavReadsASmallBendFromTheTipCoilsAxis_NotFromAPushedTipPosition) {
+  // Straight (knob inside the dead zone), the tip pushed 1.5 mm sideways: fitted to the tip
+  // position alone (the baseline, (3.8)) the shaft looks bent by a few degrees; the tip coil's
+  // axis still points along the shaft, and CathNav reads the bend from it.
+  model::ShaftJoints truth;
+  const model::ShaftJoints fitted = firstEstimate(ControllerKind::Baseline, 5.0, {1.5, 0.0, 0.0}, &truth);
+  ASSERT_NEAR(truth.theta3_rad, kPi / 2.0, 1e-12);
+  EXPECT_GT(std::abs(kPi / 2.0 - fitted.theta3_rad), 1.0 * kDegToRad) << "the position fit is expected to read a bend";
+  const model::ShaftJoints from_axis = firstEstimate(ControllerKind::CathNav, 5.0, {1.5, 0.0, 0.0}, &truth);
+  EXPECT_NEAR(from_axis.theta3_rad, kPi / 2.0, 0.2 * kDegToRad);
+  // A real small bend is read as such, in its plane.
+  const model::ShaftJoints bent = firstEstimate(ControllerKind::CathNav, 12.0, Eigen::Vector3d::Zero(), &truth);
+  ASSERT_GT(std::abs(kPi / 2.0 - truth.theta3_rad), 3.0 * kDegToRad);
+  EXPECT_NEAR(bent.theta3_rad, truth.theta3_rad, 0.2 * kDegToRad);
+  EXPECT_NEAR(std::remainder(bent.theta2_rad - truth.theta2_rad, 2.0 * kPi), 0.0, 2.0 * kDegToRad);
+}
+
+TEST(Navigator, CathNavProbesTheBendingPlaneOnceWhenATaskStartsOnAStraightShaft) {
+  // Straight, the shaft shows no bending plane; the first move of the first task bends it with
+  // the knob alone. Once a bend has shown the plane, a later task from a straight shaft plans
+  // straight away.
+  FakeCathLab lab(navtest::nominalActuation(), {127.0, 0.0, 5.0});  // knob inside the dead zone
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  const model::HandlePosition start = lab.handle();
+  lab.setReferenceTracker(reachableTarget(lab, 6.0, 60 * kDegToRad, -25 * kDegToRad));
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0)) << nav.status().message;
+  ASSERT_GE(lab.moves().size(), 2u);
+  const auto& probe = lab.moves().front();
+  EXPECT_DOUBLE_EQ(probe.target.travel_mm, start.travel_mm);
+  EXPECT_DOUBLE_EQ(probe.target.twist_deg, start.twist_deg);
+  EXPECT_GT(probe.target.knob_deg, navtest::nominalActuation().knob.dead_zone_deg) << "the probe bends on the knob's side";
+  EXPECT_EQ(lab.violations(), 0);
+
+  // Back to straight, a new target: no probe this time.
+  nav.finish();
+  cycle(lab, nav);
+  nav.setMode(NavMode::Motorized);
+  nav.setMotorizedGoal({start.travel_mm, start.twist_deg, start.knob_deg});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding || nav.state() == NavState::Idle; }, 30.0));
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return (lab.handle().asVector() - start.asVector()).norm() < 1e-6; }, 30.0));
+  const std::size_t before = lab.moves().size();
+  lab.setReferenceTracker(reachableTarget(lab, 4.0, -50 * kDegToRad, -20 * kDegToRad));
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return lab.moves().size() > before; }, 30.0)) << nav.status().message;
+  const auto& first = lab.moves()[before];
+  EXPECT_TRUE(first.target.twist_deg != start.twist_deg || first.target.travel_mm != start.travel_mm)
+      << "a knob-only first move again: the plane seen in the first task was not kept";
+}
+
+TEST(Navigator, TheOnlineKnobIdentificationIsRefusedWithThePlayKnobModel) {
+  // The identification fits the reversal lines of (2.21); its estimate would replace a play model.
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.identify_online = true;
+  p.actuation.knob.hysteresis = KnobHysteresis::Play;
+  try {
+    validate(p);
+    FAIL() << "identify_online with the play knob model accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("identify_online"), std::string::npos) << e.what();
+  }
+  p.actuation.knob.hysteresis = KnobHysteresis::ReversalLines;
+  EXPECT_NO_THROW(validate(p));
+}
+
 TEST(Navigator, CathNavKeepsTheBendOnTheKnobsSideWhenTheMirrorWouldBeReachedSooner) {
   // Bent 25° by the knob at +20°. The target needs a 3° bend in the opposite direction: the
   // mirror (knob −11°, no twist: 31° of knob, 0.8 s) is reached sooner than the same side (knob

@@ -89,6 +89,8 @@ struct ControllerConfig {
     double straight_shaft_deg = 3.0;     ///< below this deflection θ2 follows the twist map
     double stall_min_expected_mm = 2.0;  ///< moves planned shorter than this are not judged for stalls
     double max_move_mm = 40.0;           ///< longest tip displacement planned for one move
+    std::string knob_hysteresis = "play";  ///< "play" or "reversal_lines" (control::KnobHysteresis)
+    double knob_cam_ratio = 0.5;          ///< r_cam of (2.24) for the play model
     bool identify_online = false;        ///< RLS identification of the handle maps
     int stall_max_recoveries = 2;        ///< back-off + re-approach attempts
     double stall_backoff_mm = 5.0;       ///< travel pulled back per recovery

@@ -34,10 +34,24 @@ enum class MotionDirection : int { Negative = -1, Positive = +1 };
 // ---------------------------------------------------------------------------------------------
 // Knob → deflection (θ3)
 
+/// How the slack a knob reversal leaves is modelled (docs/navigation.md, "Knob hysteresis").
+enum class KnobHysteresis {
+  /// (2.21)/(2.24) as the thesis writes them: each reversal places a branch line u = x + σ with
+  /// σ = (1 − k3)(Θ_k − Θ_0), the slack measured from the reference knob angle Θ_0.
+  ReversalLines,
+  /// (2.24) as a play band around the knob: the engaged angle u stays put until the knob has
+  /// crossed a gap that grows with the bend, gap(u) = min_backlash + r_cam(1 − k3)|u|. Slack
+  /// does not accumulate over reversals: crossing the dead zone resets it.
+  Play,
+};
+
 struct KnobParams {
   double slope = kUnset;               ///< a of (2.23): deg of deflection θ per deg of knob, > 0
   double dead_zone_deg = kUnset;       ///< θ0 ≥ 0, in knob degrees (§4.2 measured ≈ 10°)
   double backlash_factor_k3 = kUnset;  ///< k3 ∈ [0, 1] of (2.21)/(2.24); 1 = both wires taut
+  KnobHysteresis hysteresis = KnobHysteresis::ReversalLines;
+  double cam_ratio = 0.5;              ///< Play: r_cam of (2.24) as a ratio, ≥ 0
+  double min_backlash_deg = 0.0;       ///< Play: the gap at zero bend (knob degrees), ≥ 0
 };
 void validate(const KnobParams& params);
 
@@ -80,6 +94,10 @@ class DeflectionMap {
   static double deflectionDegForEngaged(const KnobParams& params, double engaged_knob_deg);
 
  private:
+  double playHalfWidth(double u) const;
+  /// The engaged angle when the knob at x pushes the band's lower (Positive) or upper edge.
+  double playPushed(double x, MotionDirection d) const;
+
   KnobParams params_;
   double knob_deg_;
   double engaged_deg_;

@@ -206,12 +206,16 @@ class Navigator {
   /// The time `cmd` needs from `from` at its programmed speeds (phases in sequence).
   double expectedDuration(const MotionCommand& cmd, const model::HandlePosition& from) const;
   Eigen::Vector3d goalFrom(const Eigen::Vector3d& tip_F, const Eigen::Vector3d& target_F) const;
-  std::optional<model::ShaftJoints> estimateJoints(const Eigen::Vector3d& tip_F, bool force_global);
+  /// (3.8)/(3.9) on the tip position; `tip_axis_F` (the tip coil's axis, O4→O6 in F; zero when
+  /// not known) decides small bends.
+  std::optional<model::ShaftJoints> estimateJoints(const Eigen::Vector3d& tip_F, bool force_global,
+                                                   const Eigen::Vector3d& tip_axis_F = Eigen::Vector3d::Zero());
   model::ShaftJoints onMapBranch(model::ShaftJoints q) const;
   void identify(const model::ShaftJoints& q_measured);
   MotionCommand cathnavMove(const model::ShaftJoints& q_a, const Eigen::Vector3d& tip_F, const Eigen::Vector3d& p_d_F,
                             double now_s);
   MotionCommand recoveryMove(double now_s);
+  MotionCommand probeMove();
 
   NavigatorParams params_;
   model::CatheterParams catheter_;
@@ -264,6 +268,9 @@ class Navigator {
   // Estimation.
   bool estimate_valid_ = false;
   double last_map_theta2_rad_ = 0.0;  ///< the twist map's θ2 at the latest estimate
+  bool plane_known_ = false;         ///< cathnav: plane_offset_rad_ has been measured
+  double plane_offset_rad_ = 0.0;    ///< θ2 (F) − the twist map's θ2 at the latest clear bend
+  int probes_ = 0;                   ///< probe moves in the current task
   model::ShaftJoints q_est_;
   double frozen_target_time_s_ = 0.0;
   double task_started_s_ = -1e300;

@@ -470,6 +470,14 @@ std::array<double, 3> Navigator::syncedSpeeds(const model::HandlePosition& from,
   return speed;
 }
 
+std::array<int, 3> Navigator::axisPhases(const model::HandlePosition& from, const model::HandlePosition& to,
+                                         AxisScheduling scheduling, const std::array<model::Axis, 3>& order) const {
+  // An axis moves only if its change exceeds one motor step.
+  std::array<double, 3> deadband{};
+  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
+  return scheduleAxes(robot_, from, to, scheduling, order, deadband);
+}
+
 MotionCommand Navigator::handleSpaceMove(const model::HandlePosition& target, const std::array<int, 3>& phase,
                                          const std::array<double, 3>& speed) const {
   MotionCommand c;
@@ -663,12 +671,10 @@ bool Navigator::initialize(double now_s) {
 MotionCommand Navigator::stepSetPoint(double /*now_s*/) {
   const model::HandlePosition from = robot_state_.position;
   const model::HandlePosition to = limits_.clampToRange(set_point_.resolve(from));
-  std::array<double, 3> deadband{};
-  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
   const bool retract = to.travel_mm < from.travel_mm;
   const std::array<model::Axis, 3> order = retract ? std::array<model::Axis, 3>{model::Axis::Travel, model::Axis::Knob, model::Axis::Twist}
                                                    : std::array<model::Axis, 3>{model::Axis::Twist, model::Axis::Knob, model::Axis::Travel};
-  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Simultaneous, order, deadband);
+  const auto phase = axisPhases(from, to, AxisScheduling::Simultaneous, order);
   if (phase[0] < 0 && phase[1] < 0 && phase[2] < 0) {
     if (sm_.state() == NavState::Navigating) {
       sm_.handle(NavEvent::GoalReached);
@@ -739,10 +745,8 @@ MotionCommand Navigator::stepAssisted(double now_s) {
   const Eigen::Vector3d dq_cmd = params_.gains.joint_gain * task.delta_q;
   const model::HandlePosition from = robot_state_.position;
   const model::HandlePosition to = limits_.clampToRange(CascadedController::handleTarget(maps_, dq_cmd));
-  std::array<double, 3> deadband{};
-  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
-  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Simultaneous,
-                                  {model::Axis::Twist, model::Axis::Knob, model::Axis::Travel}, deadband);
+  const auto phase = axisPhases(from, to, AxisScheduling::Simultaneous,
+                                {model::Axis::Twist, model::Axis::Knob, model::Axis::Travel});
   model::ShaftJoints q_to = *q;
   q_to.d1_mm += dq_cmd.x();
   q_to.theta2_rad += dq_cmd.y();
@@ -822,10 +826,8 @@ MotionCommand Navigator::stepBaseline(double now_s) {
       const model::HandlePosition from = robot_state_.position;
       const model::HandlePosition to =
           limits_.clampToRange(CascadedController::handleTargetLinear(from, params_.actuation, dq_cmd));
-      std::array<double, 3> deadband{};
-      for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
-      const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Sequential,
-                                      {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel}, deadband);
+      const auto phase = axisPhases(from, to, AxisScheduling::Sequential,
+                                    {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel});
       ++inner_iterations_;
       model::ShaftJoints q_to = q_est_;
       q_to.d1_mm += dq_cmd.x();
@@ -881,10 +883,8 @@ MotionCommand Navigator::stepBaseline(double now_s) {
   const Eigen::Vector3d dq_cmd = controller_.jointStep(inner_delta_q_d_, Eigen::Vector3d::Zero());
   const model::HandlePosition from = robot_state_.position;
   const model::HandlePosition to = limits_.clampToRange(CascadedController::handleTargetLinear(from, params_.actuation, dq_cmd));
-  std::array<double, 3> deadband{};
-  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
-  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Sequential,
-                                  {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel}, deadband);
+  const auto phase = axisPhases(from, to, AxisScheduling::Sequential,
+                                {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel});
   ++inner_iterations_;
   model::ShaftJoints q_to = *q;
   q_to.d1_mm += dq_cmd.x();
@@ -1119,13 +1119,11 @@ MotionCommand Navigator::cathnavMove(const model::ShaftJoints& q_a, const Eigen:
   last_cmd_tip_F_ = tip_F;
   last_cmd_valid_ = true;
   const model::HandlePosition to = limits_.clampToRange(CascadedController::handleTarget(maps_, dq_cmd));
-  std::array<double, 3> deadband{};
-  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
   // Pull back before turning, turn before pushing in: the shaft clears the wall on the way.
   const bool retract = to.travel_mm < from.travel_mm;
   const std::array<model::Axis, 3> order = retract ? std::array<model::Axis, 3>{model::Axis::Travel, model::Axis::Knob, model::Axis::Twist}
                                                    : std::array<model::Axis, 3>{model::Axis::Twist, model::Axis::Knob, model::Axis::Travel};
-  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Simultaneous, order, deadband);
+  const auto phase = axisPhases(from, to, AxisScheduling::Simultaneous, order);
   status_.sensitivity = sensitivityAt({q_a, best_q});
   move_delta_q_ = dq;
   move_forward_ = true;
@@ -1143,10 +1141,8 @@ MotionCommand Navigator::probeMove() {
   const double side = from.knob_deg >= 0.0 ? 1.0 : -1.0;
   to.knob_deg = maps_.knob().knobForTheta3(model::kHalfPi - side * kProbeBendRad);
   to = limits_.clampToRange(to);
-  std::array<double, 3> deadband{};
-  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
-  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Simultaneous,
-                                  {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel}, deadband);
+  const auto phase = axisPhases(from, to, AxisScheduling::Simultaneous,
+                                {model::Axis::Knob, model::Axis::Twist, model::Axis::Travel});
   status_.sensitivity = conservativeSensitivity();
   status_.message = "probing the bending plane";
   move_forward_ = false;
@@ -1167,11 +1163,16 @@ MotionCommand Navigator::recoveryMove(double now_s) {
   model::HandlePosition to = progress_poses_.empty() ? from : progress_poses_.front();
   to.travel_mm = std::min(to.travel_mm, from.travel_mm) - params_.stall_backoff_mm / maps_.translation().params().slope;
   to = limits_.clampToRange(to);
-  std::array<double, 3> deadband{};
-  for (auto a : model::kAllAxes) deadband[static_cast<int>(a)] = robot_.axis(a).unitsPerStep();
-  const auto phase = scheduleAxes(robot_, from, to, AxisScheduling::Simultaneous,
-                                  {model::Axis::Travel, model::Axis::Knob, model::Axis::Twist}, deadband);
-  status_.sensitivity = conservativeSensitivity();
+  const auto phase = axisPhases(from, to, AxisScheduling::Simultaneous,
+                                {model::Axis::Travel, model::Axis::Knob, model::Axis::Twist});
+  // The tip-speed bound from the bends at both ends of the way back, as the maps see them and as
+  // the last estimate saw the shaft: the worst-case bend (conservativeSensitivity) paced a 230°
+  // turn of a nearly straight shaft at 19°/s, 12 s of a near-axis trial (random seed 1, trial 76).
+  HandleActuation at_target = maps_;
+  at_target.update(to);
+  std::vector<model::ShaftJoints> path{maps_.shaft(), at_target.shaft()};
+  if (estimate_valid_) path.push_back(q_est_);
+  status_.sensitivity = sensitivityAt(path);
   status_.message = "stall: backing off and re-approaching";
   last_distance_mm_ = -1.0;
   move_delta_q_.setZero();

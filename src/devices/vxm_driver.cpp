@@ -366,7 +366,23 @@ VxmDriver::WaitResult VxmDriver::waitForRunEnd(double deadline_s, bool honour_st
           running_ = false;
           return limit_seen ? WaitResult::LimitTripped : WaitResult::Finished;
         case vxm::EventKind::LimitTripped: limit_seen = true; break;
-        case vxm::EventKind::ControllerError: throw VxmDeviceError("VXM reported " + controllerErrorText(e.detail));
+        case vxm::EventKind::ControllerError: {
+          const std::string what = "VXM reported " + controllerErrorText(e.detail);
+          // The error may have come while the program was still on the wire (the Stop input
+          // pressed as it went out): its R then reaches the controller after the error and the
+          // program runs. Kill it, and wait for the kill's '^', before reporting the error —
+          // not when the device is next re-initialised.
+          if (running_) {
+            running_ = false;  // the kill's own wait must not come back here
+            try {
+              line_->write("K", 0.2 + wireTime_s(1));
+              waitForRunEnd(clock_.now_s() + config_.kill_timeout_s, false);
+            } catch (const std::exception&) {
+              // The line or the controller is failing too; the error below says what it reported.
+            }
+          }
+          throw VxmDeviceError(what);
+        }
         case vxm::EventKind::Unexpected: ++unexpected_bytes_; break;
         default: break;
       }

@@ -40,6 +40,9 @@ class ScriptedVxm {
   bool frozen = false;            ///< runs never end by themselves
   bool answer_kill = true;
   bool report_limits = true;      ///< 'O' when a normal index runs into a switch
+  /// The Stop input goes active while the next program is still on the wire: 0xCB 'S' reaches
+  /// the host at once, and the program, whose R arrives after the stop, runs anyway.
+  bool stop_input_before_next_run = false;
   bool silent = false;            ///< answers nothing at all
   std::vector<std::string> programs;
   std::vector<std::string> singles;
@@ -56,6 +59,10 @@ class ScriptedVxm {
     if (silent) return;
     if (w.size() > 2 && w.rfind("C,", 0) == 0) {
       programs.push_back(w);
+      if (stop_input_before_next_run) {
+        stop_input_before_next_run = false;
+        line_->deliver("\xCB" "S", 0.0005);
+      }
       run(w.substr(2, w.size() - 4));  // strip "C," and ",R"
       return;
     }

@@ -324,6 +324,25 @@ TEST_F(VxmDriverTest, StopFromAnotherThreadKillsTheRunningProgramAndReadsPositio
   EXPECT_EQ(d->moveAxisTo(Axis::Twist, 0.0).outcome, MoveOutcome::Completed);
 }
 
+TEST_F(VxmDriverTest, AStopInputWhileTheProgramIsOnTheWire_TheProgramThatStartsAnywayIsKilled) {
+  // R17 with a race: the Stop input goes active while the program is still being sent. The
+  // host hears 'S' before the controller has read the program's R, and the program then runs.
+  auto d = readyDriver();
+  vxm.stop_input_before_next_run = true;
+  std::string what;
+  try {
+    d->moveAxisTo(Axis::Twist, 100.0);
+  } catch (const VxmDeviceError& e) {
+    what = e.what();
+  }
+  EXPECT_NE(what.find("Stop input"), std::string::npos) << what;
+  EXPECT_EQ(d->state(), DeviceState::Error);
+  ASSERT_EQ(vxm.programs.size(), 1u);
+  const auto k = std::find(line->writes.begin(), line->writes.end(), "K");
+  ASSERT_NE(k, line->writes.end()) << "the program that started after the stop was left running";
+  EXPECT_LT(vxm.running_until_s, 0.0);  // the kill ended the run (the scripted VXM clears it on K)
+}
+
 TEST_F(VxmDriverTest, LimitTrippedDuringANormalMoveIsReportedAndFaultsTheDriver) {
   auto d = readyDriver();
   vxm.motors[1].plus_switch = vxm.motors[1].phys + 500;  // a switch where none should be

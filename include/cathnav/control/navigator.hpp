@@ -183,6 +183,9 @@ class Navigator {
   void enterFault(const std::string& why);
   bool taskNeedsEstimate() const { return task_ == NavTask::Automatic || task_ == NavTask::Assisted; }
   bool outstanding() const { return last_issued_id_ > last_completed_id_; }
+  /// scheduleAxes with a dead band of one motor step per axis.
+  std::array<int, 3> axisPhases(const model::HandlePosition& from, const model::HandlePosition& to,
+                                AxisScheduling scheduling, const std::array<model::Axis, 3>& order) const;
   MotionCommand handleSpaceMove(const model::HandlePosition& target, const std::array<int, 3>& phase,
                                 const std::array<double, 3>& speed) const;
   std::array<double, 3> syncedSpeeds(const model::HandlePosition& from, const model::HandlePosition& to,

@@ -568,7 +568,7 @@ std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3
   if (params_.kind == ControllerKind::CathNav && tip_axis_F.norm() > 0.5) {
     // A small bend moves the tip by little more than the nominal model misses it by (the real
     // straight shaft's tip lies 1–2 mm off the model's axis), so a fit to the tip position reads
-    // that offset as a bend of 1–2° in an arbitrary plane, and the next move twists the handle to
+    // that offset as a bend of 1.5–3° in an arbitrary plane, and the next move twists the handle to
     // swing it. The tip coil's axis is not fooled: (2.2) turns it by 2(π/2 − θ3) about the
     // normal of the bending plane at θ2. Below kSmallBendRad the bend is taken from the axis (on
     // the side the fit chose) and the position offset is left to the model residual.

@@ -53,6 +53,17 @@ void VirtualCathLab::stepPlant(double t_s) {
   const sim::PlantTruth tr = plant_.truth();
   max_wall_push_mm_ = std::max(max_wall_push_mm_, tr.wall_push_mm);
   if (!cfg_.robot.withinLimits(h)) ++limit_violations_;
+  if (!busy_) {
+    recent_joints_.clear();
+    return;
+  }
+  recent_joints_.emplace_back(t_s, tr.joints);
+  while (recent_joints_.size() > 2 && t_s - recent_joints_[1].first >= kTipSpeedWindow_s - 1e-9) recent_joints_.pop_front();
+  const double w = t_s - recent_joints_.front().first;
+  if (w >= kTipSpeedWindow_s - 1e-9) {
+    const double moved = (plant_.freeTipFor(tr.joints, t_s) - plant_.freeTipFor(recent_joints_.front().second, t_s)).norm();
+    max_robot_tip_speed_mm_s_ = std::max(max_robot_tip_speed_mm_s_, moved / w);
+  }
 }
 
 void VirtualCathLab::onReply(const std::string& bytes) {
@@ -171,6 +182,7 @@ void VirtualCathLab::send(const control::MotionCommand& cmd) {
 void VirtualCathLab::resetTrialCounters() {
   max_wall_push_mm_ = 0.0;
   limit_violations_ = 0;
+  max_robot_tip_speed_mm_s_ = 0.0;
 }
 
 model::CalibrationVectors VirtualCathLab::calibrate(const config::CalibrationConfig& rule) {
@@ -435,7 +447,8 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
       if (const auto ls = nav.observer().latest()) os << " lastref=" << ls->reference_F.transpose() << " lasttip=" << ls->tip_F.transpose() << (ls->has_reference ? "" : " NOREF");
       if (c.kind == control::MotionCommand::Kind::Move) {
         os << " MOVE " << c.target.asVector().transpose() << " phases " << c.phase[0] << c.phase[1] << c.phase[2]
-           << " v " << c.speed_units_s[0] << "," << c.speed_units_s[1] << "," << c.speed_units_s[2];
+           << " v " << c.speed_units_s[0] << "," << c.speed_units_s[1] << "," << c.speed_units_s[2]
+           << " dq_d " << nav.status().delta_q_d.transpose();
       } else if (c.kind == control::MotionCommand::Kind::Halt) {
         os << " HALT";
       }
@@ -538,6 +551,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     r.final_offset_mm = truth_vec.offset();
     r.motion_floor_mm = truth_vec.spread();
     r.max_wall_push_mm = lab.maxWallPush_mm();
+    r.max_robot_tip_speed_mm_s = lab.maxRobotTipSpeed_mm_s();
     r.limit_violations = lab.limitViolations();
     r.moves = static_cast<int>(nav.status().moves_issued - moves0);
     results.push_back(r);
@@ -588,6 +602,7 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
     motion.push_back(r.motion_floor_mm);
     s.limit_violations += r.limit_violations;
     s.max_wall_push_mm = std::max(s.max_wall_push_mm, r.max_wall_push_mm);
+    s.max_robot_tip_speed_mm_s = std::max(s.max_robot_tip_speed_mm_s, r.max_robot_tip_speed_mm_s);
     if (std::isfinite(r.lower_bound_s) && r.lower_bound_s > 0.0) ratio.push_back(r.duration_s / r.lower_bound_s);
   }
   s.final_distance_mm = figuresOf(fin);
@@ -634,6 +649,7 @@ NavBenchReport runNavigationBenchmark(const NavBenchOptions& options, const conf
   rep.protocol = options.protocol;
   rep.seed = options.seed;
   rep.plant_name = plant.name;
+  rep.max_tip_speed_mm_s = cfg.controller.max_tip_speed_mm_s;
   const RunContext ctx{options, cfg, plant};
   std::vector<TargetSpec> thesis_targets;
   int trials = options.trials;

@@ -116,7 +116,24 @@ WindowMean ShaftObserver::mean(double t_from_s, double t_to_s) const {
     m.reference_F /= m.reference_samples;
     if (m.reference_axis_F.norm() > 0.0) m.reference_axis_F.normalize();
   }
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    if (it->t_s > t_to_s) continue;
+    if (it->t_s < t_from_s) break;
+    m.tip_spread_mm = std::max(m.tip_spread_mm, (it->tip_F - m.tip_F).norm());
+    if (it->has_reference) m.reference_spread_mm = std::max(m.reference_spread_mm, (it->reference_F - m.reference_F).norm());
+  }
   return m;
+}
+
+double ShaftObserver::referenceSteadySince(double t_from_s, double t_to_s, double jump_mm) const {
+  const BaseFrameSample* later = nullptr;  // the next newer sample with a reference
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    if (it->t_s > t_to_s || !it->has_reference) continue;
+    if (it->t_s < t_from_s) break;
+    if (later && (later->reference_F - it->reference_F).norm() > jump_mm) return later->t_s;
+    later = &*it;
+  }
+  return t_from_s;
 }
 
 Eigen::Vector3d ShaftObserver::trackerPointInF(const Eigen::Vector3d& p_tracker_mm) const {

@@ -14,14 +14,27 @@ bool finite(const model::HandlePosition& h) {
 }
 
 double phaseTipSpeed(const MotionCommand& cmd, const TipSensitivity& s, int phase) {
-  double v = 0.0;
+  std::array<double, 3> a{0.0, 0.0, 0.0};
   for (int i = 0; i < 3; ++i) {
-    if (cmd.phase[i] == phase) v += std::abs(cmd.speed_units_s[i]) * s[i];
+    if (cmd.phase[i] == phase) a[i] = std::abs(cmd.speed_units_s[i]) * std::abs(s.per_unit[i]);
   }
-  return v;
+  double v2 = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    v2 += a[i] * a[i];
+    for (int j = i + 1; j < 3; ++j) v2 += 2.0 * s.couplingOf(i, j) * a[i] * a[j];
+  }
+  return std::sqrt(v2);
 }
 
 }  // namespace
+
+double TipSensitivity::couplingOf(int axis_a, int axis_b) const {
+  if (axis_a == axis_b) return 1.0;
+  const int lo = std::min(axis_a, axis_b), hi = std::max(axis_a, axis_b);
+  // Pairs in the order (0,1), (0,2), (1,2). A value outside [0, 1] (or NaN) counts as unknown.
+  const double c = coupling[static_cast<std::size_t>(lo + hi - 1)];
+  return c >= 0.0 && c <= 1.0 ? c : 1.0;
+}
 
 SafetyLimits SafetyLimits::fromRobot(const model::RobotParams& robot, double max_tip_speed_mm_s,
                                      double workspace_radius_mm) {
@@ -107,6 +120,12 @@ MotionCommand clampCommand(const MotionCommand& cmd, const SafetyLimits& limits,
   // Scale each phase's speeds together so their axes still arrive together.
   for (int ph = 0; ph < 3; ++ph) {
     const double v_tip = phaseTipSpeed(out, sensitivity, ph);
+    if (!std::isfinite(v_tip)) {
+      // No bound on the tip speed (a non-finite sensitivity): the move cannot be made safe.
+      rep.rejected = true;
+      if (report) *report = rep;
+      return MotionCommand::none();
+    }
     if (v_tip > limits.max_tip_speed_mm_s && v_tip > 0.0) {
       const double scale = limits.max_tip_speed_mm_s / v_tip;
       for (int i = 0; i < 3; ++i) {
@@ -128,7 +147,8 @@ bool commandWithinLimits(const MotionCommand& cmd, const SafetyLimits& limits, c
     if (!std::isfinite(v) || v <= 0.0 || v > limits.max_speed_units_s[i] * (1.0 + tolerance)) return false;
   }
   for (int ph = 0; ph < 3; ++ph) {
-    if (phaseTipSpeed(cmd, sensitivity, ph) > limits.max_tip_speed_mm_s * (1.0 + tolerance)) return false;
+    const double v_tip = phaseTipSpeed(cmd, sensitivity, ph);
+    if (!std::isfinite(v_tip) || v_tip > limits.max_tip_speed_mm_s * (1.0 + tolerance)) return false;
   }
   return true;
 }

@@ -28,6 +28,22 @@ constexpr int kMaxProbes = 2;
 constexpr double kOtherBendSidePenalty_s = 10.0;
 // … for bends smaller than this (the dead zone's neighbourhood, where the maps are least sure).
 constexpr double kOtherBendSideMaxDeflectionRad = 10.0 * kDegToRad;
+// The farthest a resting tip or reference coil strays from its heart-cycle mean (heartbeat,
+// shaft flex, coil sway and tracker noise together; see observationStart).
+// In the plant at rest: tip ≤ 3 mm, reference coil ≤ 6 mm (random and thesis protocols, seeds 1–4).
+constexpr double kRestingSpreadMm = 8.0;
+// Factor on the model's tip sensitivities (length, slopes of the real catheter above the model's).
+constexpr double kSensitivityMargin = 1.3;
+// Added to the model's |cos| between two axes' tip-velocity directions in the tip-speed bound
+// (sensitivityAt): ≈ 11° of direction error, more than the plant's out-of-plane bend gives.
+constexpr double kCouplingMargin = 0.2;
+// The tip's distance from the shaft axis (|∂p/∂θ2|) can exceed the model's by the model's
+// position error, which a relative margin misses on a nearly straight shaft: flow and pressure
+// bending and the uneven bend put the plant's tip 1.5–3 mm off the model's (a 150°/s twist of
+// a 4° bend drove the tip at 20.9 mm/s against a 20 mm/s limit, random seed 22, trial 6).
+constexpr double kOffAxisMarginMm = 3.0;
+// A step between consecutive frames (25 ms) that heart motion cannot make: the coil was moved.
+constexpr double kReferenceJumpMm = 4.0;
 
 void need(bool ok, const char* field, const char* what) {
   if (!ok) throw std::invalid_argument(std::string("NavigatorParams.") + field + ": " + what);
@@ -492,15 +508,37 @@ TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& q
   const auto& ap = maps_.knob().params();
   const double k1 = maps_.translation().params().slope;
   const double k2 = maps_.twist().params().slope;
-  TipSensitivity s{0.0, 0.0, 0.0};
-  for (const auto& q : qs) {
+  TipSensitivity s;
+  s.coupling = {0.0, 0.0, 0.0};
+  // The configurations given and the midpoints between consecutive ones: the column directions
+  // turn with the bend, and a move's joints pass between its ends.
+  std::vector<model::ShaftJoints> samples;
+  for (std::size_t k = 0; k < qs.size(); ++k) {
+    samples.push_back(qs[k]);
+    if (k + 1 < qs.size()) samples.push_back(model::ShaftJoints::fromVector(0.5 * (qs[k].asVector() + qs[k + 1].asVector())));
+  }
+  double radius_mm = 0.0;  // the tip's largest distance from the shaft axis, |∂p/∂θ2|
+  for (const auto& q : samples) {
     const Eigen::Matrix3d J = model::positionJacobian(catheter_, q);
     s[0] = std::max(s[0], J.col(0).norm() * k1);
-    s[1] = std::max(s[1], J.col(1).norm() * k2 * kDegToRad);
+    radius_mm = std::max(radius_mm, J.col(1).norm());
     s[2] = std::max(s[2], J.col(2).norm() * ap.slope * kDegToRad);
+    const std::array<std::pair<int, int>, 3> pairs{{{0, 1}, {0, 2}, {1, 2}}};
+    for (std::size_t p = 0; p < pairs.size(); ++p) {
+      const Eigen::Vector3d a = J.col(pairs[p].first), b = J.col(pairs[p].second);
+      const double n = a.norm() * b.norm();
+      // A vanishing column (the twist of a straight shaft) moves nothing: no coupling.
+      const double c = n > 1e-12 ? std::abs(a.dot(b)) / n : 0.0;
+      s.coupling[p] = std::max(s.coupling[p], c);
+    }
   }
-  // The model is not the catheter (length, slopes): a margin keeps the bound an upper bound.
-  for (double& v : s) v *= 1.3;
+  // The model is not the catheter (length, slopes, out-of-plane bending): margins keep the
+  // bound an upper bound, on the magnitudes and on the directions. For the twist the margin is
+  // relative or absolute, whichever is larger (the absolute one on a nearly straight shaft).
+  s[0] *= kSensitivityMargin;
+  s[1] = std::max(kSensitivityMargin * radius_mm, radius_mm + kOffAxisMarginMm) * k2 * kDegToRad;
+  s[2] *= kSensitivityMargin;
+  for (double& c : s.coupling) c = std::min(1.0, c + kCouplingMargin);
   return s;
 }
 
@@ -508,7 +546,7 @@ TipSensitivity Navigator::conservativeSensitivity() const {
   const double reach = catheter_.bending_length_mm + catheter_.tip_length_mm;
   TipSensitivity s = conservativeTipSensitivity(reach, maps_.twist().params().slope, maps_.knob().params().slope, reach);
   s[0] = std::max(1.0, maps_.translation().params().slope);
-  for (double& v : s) v *= 1.3;
+  for (double& v : s.per_unit) v *= kSensitivityMargin;
   return s;
 }
 
@@ -756,6 +794,30 @@ MotionCommand Navigator::stepAssisted(double now_s) {
   return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
 }
 
+double Navigator::observationStart(double now_s, double T) const {
+  // Frames taken after the last move describe the shaft. Those taken before the goal was given
+  // describe it too, and the target as well, if nothing moved in them: the robot was at rest
+  // (no move ended within the last heart cycle), the reference coil made no step the heartbeat
+  // cannot make, and tip and coil stayed within what the heartbeat moves them (an operator
+  // carrying the coil to a new place moves it by far more). Then the first decision of a task
+  // reads a full cycle at once instead of planning its long first move from a fraction of one.
+  // Only for that coarse first move: a coil moved by less than the guards can tell apart from
+  // the heartbeat (a few mm) would make a stale look say "arrived", so a target within the
+  // coarse zone is always judged from frames taken after the goal.
+  const double since_goal = std::max(move_done_s_, task_started_s_);
+  const double earliest = std::max(move_done_s_, task_started_s_ - T);
+  const double look_back = observer_.referenceSteadySince(earliest, now_s, kReferenceJumpMm);
+  if (!(look_back < since_goal)) return since_goal;
+  const WindowMean m = observer_.mean(look_back, now_s);
+  if (m.samples < static_cast<int>(0.6 * (now_s - look_back) * params_.frame_rate_hz)) return since_goal;
+  if (m.tip_spread_mm > kRestingSpreadMm || m.reference_spread_mm > kRestingSpreadMm) return since_goal;
+  Eigen::Vector3d target;
+  if (!targetMean(m, target)) return since_goal;
+  const double nearest_goal_mm = (target - m.tip_F).norm() - params_.reference_standoff_mm - params_.precontact_mm;
+  if (!(nearest_goal_mm > params_.coarse_zone_mm)) return since_goal;
+  return look_back;
+}
+
 // ---- automatic: holding -----------------------------------------------------------------------
 
 void Navigator::holdAutomatic(double now_s) {
@@ -902,8 +964,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   const double T = heartPeriod(now_s);
   status_.heart_period_s = T;
   const double rate = params_.frame_rate_hz;
-  // Only frames taken after the last move and after the goal was given describe the situation.
-  const double window_start = std::max(move_done_s_, task_started_s_) + 0.5 / rate;
+  const double window_start = observationStart(now_s, T) + 0.5 / rate;
   const double since = now_s - window_start;
   if (since < std::min(params_.coarse_settle_s, T)) return MotionCommand::none();
   const bool full = since >= T;

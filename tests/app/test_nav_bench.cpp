@@ -44,6 +44,25 @@ TEST(NavBench, ThesisProtocolRunsBothControllersWithinTheLimits) {
   EXPECT_TRUE(std::isfinite(rep.duration_over_bound_median));
 }
 
+TEST(NavBench, NeitherControllerDrivesTheTipFasterThanTheTipSpeedLimit) {
+  // Measured on the plant's own shape, not on the navigator's model: the speed bound the
+  // navigators compute from their model must hold for the catheter they actually move. Seed 22
+  // has a near-axis target whose fast twists of a nearly straight shaft broke a bound with only
+  // a relative margin (20.9 mm/s against 20).
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Random;
+  o.seed = 22;
+  o.trials = 8;
+  const config::AppConfig cfg = shippedConfig();
+  const auto rep = app::runNavigationBenchmark(o, cfg, defaultPlant());
+  ASSERT_EQ(rep.summaries.size(), 2u);
+  for (const auto& t : rep.trials) {
+    EXPECT_LE(t.max_robot_tip_speed_mm_s, cfg.controller.max_tip_speed_mm_s)
+        << control::controllerKindName(t.controller) << " trial " << t.index;
+  }
+  for (const auto& s : rep.summaries) EXPECT_GT(s.max_robot_tip_speed_mm_s, 1.0) << "no motion measured";
+}
+
 TEST(NavBench, TheSameSeedGivesTheSameFigures) {
   app::NavBenchOptions o;
   o.protocol = app::BenchProtocol::Random;

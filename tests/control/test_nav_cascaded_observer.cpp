@@ -159,6 +159,28 @@ TEST(ShaftObserver, WindowMeansAverageOnlyTheirSamples) {
   EXPECT_NEAR(m.reference_F.x(), 29.5, 1e-9);
 }
 
+TEST(ShaftObserver, WindowMeansReportHowFarTheirSamplesStrayed) {
+  ShaftObserver obs(navtest::FakeCathLab::calibration());
+  for (int k = 0; k < 40; ++k) obs.ingest(frameAt(0.025 * k, 0.0, 0.5, Eigen::Vector3d(k, 0, 0)));
+  const WindowMean m = obs.mean(0.49, 0.98);  // reference x = 20…39, mean 29.5
+  EXPECT_NEAR(m.reference_spread_mm, 9.5, 1e-9);
+  EXPECT_NEAR(m.tip_spread_mm, 0.0, 1e-9);  // the shaft did not move
+}
+
+TEST(ShaftObserver, TheReferenceIsSteadySinceItsLastStepBeyondTheJumpSize) {
+  ShaftObserver obs(navtest::FakeCathLab::calibration());
+  // 1 mm a frame (heart-like), one 6 mm step at frame 20, then 1 mm a frame again.
+  double x = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    x += k == 20 ? 6.0 : (k % 2 == 0 ? 1.0 : -1.0);
+    obs.ingest(frameAt(0.025 * k, 0.0, 0.5, Eigen::Vector3d(x, 0, 0)));
+  }
+  EXPECT_NEAR(obs.referenceSteadySince(0.0, 1.0, 4.0), 0.025 * 20, 1e-12);
+  EXPECT_NEAR(obs.referenceSteadySince(0.0, 1.0, 7.0), 0.0, 1e-12) << "no step above 7 mm";
+  EXPECT_NEAR(obs.referenceSteadySince(0.6, 1.0, 4.0), 0.6, 1e-12) << "the step lies before the window";
+  EXPECT_NEAR(obs.referenceSteadySince(0.0, 0.4, 4.0), 0.0, 1e-12) << "the step lies after the window";
+}
+
 TEST(ShaftObserver, HeartPeriodFromAReferenceCoilBeatingAt90Bpm) {
   ShaftObserver obs(navtest::FakeCathLab::calibration());
   std::mt19937 rng(3);

@@ -94,7 +94,7 @@ TEST(NavigatorProperty, ThousandsOfRandomInputsNeverProduceACommandOutsideTheLim
         ASSERT_TRUE(limits.inRange(c.target)) << c.target.asVector().transpose();
         ASSERT_TRUE(commandWithinLimits(c, limits, nav.status().sensitivity))
             << "speeds " << c.speed_units_s[0] << " " << c.speed_units_s[1] << " " << c.speed_units_s[2];
-        for (double s : nav.status().sensitivity) ASSERT_GT(s, 0.0);
+        for (double s : nav.status().sensitivity.per_unit) ASSERT_GT(s, 0.0);
         ASSERT_FALSE(lab.busy()) << "a Move while the robot runs a program";
       }
       lab.apply(c);

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "cathnav/control/nav_safety.hpp"
 #include "cathnav/control/nav_types.hpp"
@@ -128,4 +130,82 @@ TEST(SafetyClamp, ConservativeSensitivityScalesWithReachAndSlopes) {
   EXPECT_DOUBLE_EQ(s[0], 1.0);
   EXPECT_NEAR(s[1], 55.0 * 0.9 * M_PI / 180.0, 1e-12);
   EXPECT_NEAR(s[2], 40.0 * 2.0 * M_PI / 180.0, 1e-12);
+}
+
+TEST(SafetyClamp, AxesWhoseTipDirectionsAreOrthogonalAddAsVectors) {
+  // A twist moves the tip about the shaft axis, across the bending plane in which the knob moves
+  // it: with that known (coupling 0), 50 mm/s of twist and 40 mm/s of knob are 64 mm/s, not 90.
+  const auto limits = SafetyLimits::fromRobot(navtest::thesisRobot(), 20.0, 60.0);
+  MotionCommand c;
+  c.kind = MotionCommand::Kind::Move;
+  c.target = {50.0, 90.0, 10.0};
+  c.speed_units_s = {67.0, 100.0, 40.0};
+  c.phase = {1, 0, 0};
+  TipSensitivity s{1.0, 0.5, 1.0};
+  s.coupling = {1.0, 1.0, 0.0};  // (travel, twist), (travel, knob), (twist, knob)
+  const auto out = clampCommand(c, limits, s);
+  const double v = std::hypot(100.0 * 0.5, 40.0 * 1.0);
+  EXPECT_NEAR(out.speed_units_s[1], 100.0 * 20.0 / v, 1e-9);
+  EXPECT_NEAR(out.speed_units_s[2], 40.0 * 20.0 / v, 1e-9);
+  EXPECT_TRUE(commandWithinLimits(out, limits, s));
+  // A coupling outside [0, 1] is not trusted: the plain sum again.
+  s.coupling = {1.0, 1.0, -0.5};
+  EXPECT_NEAR(clampCommand(c, limits, s).speed_units_s[1], 100.0 * 20.0 / 90.0, 1e-9);
+}
+
+TEST(SafetyClamp, NoTipVelocityWithinTheSensitivityBoundsExceedsTheLimitAfterClamping) {
+  // Random tip-velocity directions per axis; the sensitivity states their true lengths and the
+  // true |cos| between them. Whatever the command, the tip velocity Σ v_i·g_i of each phase of
+  // the clamped command must stay within the limit.
+  const auto limits = SafetyLimits::fromRobot(navtest::thesisRobot(), 20.0, 60.0);
+  std::mt19937 rng(23);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> len(0.01, 5.0), speed(-500.0, 500.0);
+  std::uniform_int_distribution<int> ph(-1, 1);
+  for (int k = 0; k < 5000; ++k) {
+    std::array<Eigen::Vector3d, 3> g;
+    TipSensitivity s;
+    for (int i = 0; i < 3; ++i) {
+      g[static_cast<std::size_t>(i)] = Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)).normalized() * len(rng);
+      s.per_unit[static_cast<std::size_t>(i)] = g[static_cast<std::size_t>(i)].norm();
+    }
+    const std::array<std::pair<int, int>, 3> pairs{{{0, 1}, {0, 2}, {1, 2}}};
+    for (std::size_t p = 0; p < 3; ++p) {
+      const auto& a = g[static_cast<std::size_t>(pairs[p].first)];
+      const auto& b = g[static_cast<std::size_t>(pairs[p].second)];
+      s.coupling[p] = std::abs(a.dot(b)) / (a.norm() * b.norm());
+    }
+    MotionCommand c;
+    c.kind = MotionCommand::Kind::Move;
+    c.target = {100.0, 0.0, 0.0};
+    c.speed_units_s = {speed(rng), speed(rng), speed(rng)};
+    c.phase = {ph(rng), ph(rng), ph(rng)};
+    const MotionCommand out = clampCommand(c, limits, s);
+    for (int phase = 0; phase <= 1; ++phase) {
+      // The worst signs: each axis may run either way.
+      for (int signs = 0; signs < 8; ++signs) {
+        Eigen::Vector3d v = Eigen::Vector3d::Zero();
+        for (int i = 0; i < 3; ++i) {
+          if (out.phase[static_cast<std::size_t>(i)] != phase) continue;
+          const double sign = (signs >> i) & 1 ? -1.0 : 1.0;
+          v += sign * out.speed_units_s[static_cast<std::size_t>(i)] * g[static_cast<std::size_t>(i)];
+        }
+        ASSERT_LE(v.norm(), 20.0 * (1.0 + 1e-9)) << k;
+      }
+    }
+  }
+}
+
+TEST(SafetyClamp, ANonFiniteSensitivityRejectsTheMove) {
+  const auto limits = SafetyLimits::fromRobot(navtest::thesisRobot(), 20.0, 60.0);
+  MotionCommand c;
+  c.kind = MotionCommand::Kind::Move;
+  c.target = {50.0, 90.0, 10.0};
+  c.speed_units_s = {10.0, 10.0, 10.0};
+  c.phase = {0, 1, 0};
+  ClampReport rep;
+  const TipSensitivity s{1.0, std::nan(""), 1.0};
+  EXPECT_EQ(clampCommand(c, limits, s, &rep).kind, MotionCommand::Kind::None);
+  EXPECT_TRUE(rep.rejected);
+  EXPECT_FALSE(commandWithinLimits(c, limits, s));
 }

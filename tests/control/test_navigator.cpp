@@ -202,6 +202,81 @@ TEST(Navigator, CathNavProbesTheBendingPlaneOnceWhenATaskStartsOnAStraightShaft)
       << "a knob-only first move again: the plane seen in the first task was not kept";
 }
 
+// How long after the goal the first move of an automatic task comes (virtual time; −1: none
+// within 5 s).
+double firstMoveDelay(FakeCathLab& lab, Navigator& nav) {
+  const std::size_t before = lab.moves().size();
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  const double t0 = lab.t();
+  if (!runUntil(lab, nav, [&] { return lab.moves().size() > before; }, 5.0)) return -1.0;
+  return lab.t() - t0;
+}
+
+TEST(Navigator, CathNavPlansTheFirstMoveAtOnceFromFramesTakenAtRestBeforeTheGoal) {
+  // The reference coil has lain on the target for longer than a heart cycle and the robot has not
+  // moved: those frames describe tip and target, so no look has to be waited for.
+  FakeCathLab lab;
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  lab.setReferenceTracker(reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad));
+  runUntil(lab, nav, [] { return false; }, 1.0);
+  const double delay = firstMoveDelay(lab, nav);
+  ASSERT_GE(delay, 0.0) << nav.status().message;
+  EXPECT_LT(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s) << "waited for a look it already had";
+}
+
+TEST(Navigator, CathNavDoesNotLookBackPastTheMomentTheReferenceCoilWasPlaced) {
+  // The coil jumped onto the target just before the goal: the frames before describe another
+  // place, so the first move waits for a look at the new one.
+  FakeCathLab lab;
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  lab.setReferenceTracker(reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad));
+  cycle(lab, nav);
+  const double delay = firstMoveDelay(lab, nav);
+  ASSERT_GE(delay, 0.0) << nav.status().message;
+  EXPECT_GE(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s - 1e-9);
+}
+
+TEST(Navigator, CathNavDoesNotLookBackOverAReferenceCoilThatWasMovingSmoothly) {
+  // Carried to the target at 30 mm/s (0.75 mm a frame: no jump), the coil's positions of the last
+  // cycle spread far beyond the heartbeat's: they are not a picture of the target.
+  FakeCathLab lab;
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  const Eigen::Vector3d target = reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad);
+  const Eigen::Vector3d from = target + Eigen::Vector3d(0.0, 30.0, 0.0);
+  const double t0 = lab.t();
+  while (lab.t() < t0 + 1.0) {
+    const double a = std::min(1.0, (lab.t() - t0) / 1.0);
+    lab.setReferenceTracker(from + a * (target - from));
+    cycle(lab, nav);
+  }
+  lab.setReferenceTracker(target);
+  const double delay = firstMoveDelay(lab, nav);
+  ASSERT_GE(delay, 0.0) << nav.status().message;
+  EXPECT_GE(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s - 1e-9);
+}
+
+TEST(Navigator, CathNavNeverJudgesArrivalFromFramesTakenBeforeTheGoal) {
+  // The coil lay on the tip and is moved 3 mm (less than a step the heartbeat could make) just
+  // before the goal: a look back over the last cycle would see it still at the tip and report
+  // arrival. Targets this close are judged from frames taken after the goal only.
+  FakeCathLab lab;
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  const Eigen::Vector3d target = reachableTarget(lab, 3.0, 0.0, 0.0);
+  ASSERT_NEAR((target - lab.tipTracker()).norm(), 3.0, 1e-9);
+  lab.setReferenceTracker(target);
+  cycle(lab, nav);
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding || !lab.moves().empty(); }, 10.0))
+      << nav.status().message;
+  EXPECT_FALSE(lab.moves().empty()) << "arrived without moving, 3 mm from the target";
+}
+
 TEST(Navigator, TheOnlineKnobIdentificationIsRefusedWithThePlayKnobModel) {
   // The identification fits the reversal lines of (2.21); its estimate would replace a play model.
   NavigatorParams p = navtest::navParams(ControllerKind::CathNav);

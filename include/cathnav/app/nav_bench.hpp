@@ -9,6 +9,7 @@
 // Figures are computed from the plant's truth (tip O6 against the target point; a landmark on
 // the wall counts from its touch point) with the tracker's figures beside them.
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <optional>
 #include <string>
@@ -67,6 +68,12 @@ class VirtualCathLab {
 
   /// Worst wall push (plant's contact proxy) and the number of limit violations since reset.
   double maxWallPush_mm() const { return max_wall_push_mm_; }
+  /// Fastest the robot moved the free tip since reset, over any kTipSpeedWindow_s while a stage
+  /// moved: |free tip(q(t), t) − free tip(q(t − w), t)| / w from the plant's own shape, so the
+  /// heartbeat and breathing (the same at both joint states) drop out. Slips and the knob's
+  /// dead-zone exit are shorter than the window and count at their mean speed over it.
+  double maxRobotTipSpeed_mm_s() const { return max_robot_tip_speed_mm_s_; }
+  static constexpr double kTipSpeedWindow_s = 0.1;
   int limitViolations() const { return limit_violations_; }
   void resetTrialCounters();
   /// Counts a command the safety layer should never have let through.
@@ -91,6 +98,8 @@ class VirtualCathLab {
   std::string last_program_;
   double max_wall_push_mm_ = 0.0;
   int limit_violations_ = 0;
+  double max_robot_tip_speed_mm_s_ = 0.0;
+  std::deque<std::pair<double, model::ShaftJoints>> recent_joints_;  ///< the last window while moving
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -132,6 +141,7 @@ struct NavTrial {
   double duration_s = 0.0;            ///< from the command to arrival (or the end of the task)
   double lower_bound_s = 0.0;         ///< slowest axis at full speed to the true joint solution
   double max_wall_push_mm = 0.0;
+  double max_robot_tip_speed_mm_s = 0.0;  ///< VirtualCathLab::maxRobotTipSpeed_mm_s
   int limit_violations = 0;
   int moves = 0;
 };
@@ -162,6 +172,7 @@ struct NavControllerSummary {
   Figures final_offset_mm, motion_floor_mm;  ///< see NavTrial
   int limit_violations = 0;
   double max_wall_push_mm = 0.0;
+  double max_robot_tip_speed_mm_s = 0.0;
   double duration_over_bound_median = 0.0;
   std::vector<LandmarkRow> landmarks;  ///< thesis protocol: per landmark
 };
@@ -174,6 +185,7 @@ struct NavBenchReport {
   std::vector<NavControllerSummary> summaries;
   double duration_over_bound_median = 0.0;  ///< of `cathnav` (NaN when it did not run)
   double virtual_time_s = 0.0;
+  double max_tip_speed_mm_s = 0.0;          ///< the configured tip-speed limit the navigators enforce
 };
 
 /// Runs both controllers on the same seeds (each controller gets its own lab with the same

@@ -45,6 +45,10 @@ struct WindowMean {
   Eigen::Vector3d reference_F = Eigen::Vector3d::Zero();
   Eigen::Vector3d reference_axis_F = Eigen::Vector3d::Zero();  ///< mean axis, sign-aligned, unit
   double twist_rad = 0.0;
+  /// Largest distance of a sample from its window mean: how far the tip and the reference coil
+  /// wandered in the window (heart motion and noise when they rest, more when they were moved).
+  double tip_spread_mm = 0.0;
+  double reference_spread_mm = 0.0;
   double first_t_s = 0.0;
   double last_t_s = 0.0;
 };
@@ -74,6 +78,9 @@ class ShaftObserver {
   double lastUsableTime() const { return last_usable_s_; }
   /// Mean over samples with t_from ≤ t ≤ t_to.
   WindowMean mean(double t_from_s, double t_to_s) const;
+  /// Time of the first reference-coil sample in [t_from_s, t_to_s] after the last step of more
+  /// than `jump_mm` between consecutive reference samples (the coil was moved); t_from_s if none.
+  double referenceSteadySince(double t_from_s, double t_to_s, double jump_mm) const;
   /// A tracker-frame point in F at the latest frame.
   Eigen::Vector3d trackerPointInF(const Eigen::Vector3d& p_tracker_mm) const;
   /// A tracker-frame direction in F at the latest frame.

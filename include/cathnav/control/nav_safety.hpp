@@ -4,6 +4,7 @@
 // Limits: actuator ranges (twist ±540°, knob ±45°, linear travel), per-axis speeds, a maximum
 // tip speed, and a workspace bound on desired tip positions.
 #include <array>
+#include <cstddef>
 
 #include <Eigen/Core>
 
@@ -27,10 +28,25 @@ struct SafetyLimits {
   model::HandlePosition clampToRange(const model::HandlePosition& h) const;
 };
 
-/// Upper bound of the tip speed per unit speed of each axis (mm per mm of travel, mm per ° of
-/// twist or knob), indexed by model::Axis: column norms of J_p·K_handle at the configurations
-/// the move passes through. The navigator computes it from its model and identified maps.
-using TipSensitivity = std::array<double, 3>;
+/// What bounds the tip speed of a move, computed by the navigator from its model and maps at the
+/// configurations the move passes through.
+/// - per_unit: upper bound of the tip speed per unit speed of each axis (mm per mm of travel,
+///   mm per ° of twist or knob), indexed by model::Axis: column norms of J_p·K_handle.
+/// - coupling: upper bound of |cos| between the tip-velocity directions of two axes, for the
+///   pairs (travel, twist), (travel, knob), (twist, knob). With a_i = speed_i·per_unit_i, the tip
+///   speed of axes moving together is at most √(Σ a_i² + 2 Σ c_ij a_i a_j): with every c = 1
+///   (nothing known about the directions) that is the plain sum Σ a_i, with c = 0 the axes add
+///   like orthogonal vectors (a twist turns the tip about the shaft axis, across the bending
+///   plane, in which travel and knob move it).
+struct TipSensitivity {
+  std::array<double, 3> per_unit{0.0, 0.0, 0.0};
+  std::array<double, 3> coupling{1.0, 1.0, 1.0};
+
+  double& operator[](std::size_t axis) { return per_unit[axis]; }
+  double operator[](std::size_t axis) const { return per_unit[axis]; }
+  /// The coupling bound of two different axes.
+  double couplingOf(int axis_a, int axis_b) const;
+};
 
 /// A safe, configuration-independent sensitivity for a catheter whose tip is at most
 /// `reach_mm` from the shaft axis (twist: reach·k2·π/180), with travel slope k1 ≤ 1 and a knob
@@ -46,8 +62,8 @@ struct ClampReport {
 };
 
 /// Returns the command made safe: targets inside the ranges, speeds within (0, max], and in
-/// every phase Σ speed_i·sensitivity_i ≤ max tip speed (speeds of a phase scaled together so
-/// that the axes keep arriving together). Halt and None pass through unchanged.
+/// every phase the tip-speed bound of TipSensitivity ≤ max tip speed (speeds of a phase scaled
+/// together so that the axes keep arriving together). Halt and None pass through unchanged.
 MotionCommand clampCommand(const MotionCommand& cmd, const SafetyLimits& limits, const TipSensitivity& sensitivity,
                            ClampReport* report = nullptr);
 

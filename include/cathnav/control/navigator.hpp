@@ -191,6 +191,8 @@ class Navigator {
   std::array<double, 3> syncedSpeeds(const model::HandlePosition& from, const model::HandlePosition& to,
                                      const std::array<int, 3>& phase) const;
   TipSensitivity sensitivityAt(const std::vector<model::ShaftJoints>& qs) const;
+  /// Start of the frames that describe the current situation (see the definition).
+  double observationStart(double now_s, double heart_period_s) const;
   TipSensitivity conservativeSensitivity() const;
 
   // Tasks.

@@ -134,11 +134,13 @@ Eigen::Vector3d CathLabPlant::curvatureDeviation(const model::ShaftJoints& q) co
   const double theta = std::abs(kHalfPi - q.theta3_rad);  // the section's total turn
   if ((cp.mid_excess_at_reference == 0.0 && cp.distal_gradient == 0.0) || theta < 1e-6) return Eigen::Vector3d::Zero();
   const double ratio = theta / (cp.reference_deflection_deg * kDegToRad);
-  // η grows with the bend but never so far that the curvature changes sign along the section.
-  const double eta_max = 0.5 * (1.0 - std::abs(cp.distal_gradient));
-  const double eta = std::clamp(cp.mid_excess_at_reference * std::pow(ratio, cp.growth_exponent), -eta_max, eta_max);
+  // η and ε grow with the bend; η never so far that the curvature changes sign along the section.
+  const double growth = std::pow(ratio, cp.growth_exponent);
+  const double eps = std::clamp(cp.distal_gradient * growth, -1.0, 1.0);
+  const double eta_max = 0.5 * (1.0 - std::abs(eps));
+  const double eta = std::clamp(cp.mid_excess_at_reference * growth, -eta_max, eta_max);
   const double L = params_.catheter.bending_length_mm;
-  const Eigen::Vector2d d = profileEnd(L, theta, cp.distal_gradient, eta) - profileEnd(L, theta, 0.0, 0.0);
+  const Eigen::Vector2d d = profileEnd(L, theta, eps, eta) - profileEnd(L, theta, 0.0, 0.0);
   // The bend's lateral direction in the base frame: where the constant-curvature section ends.
   Eigen::Vector3d lateral = model::bendEndPosition(params_.catheter, q);
   lateral.z() = 0.0;

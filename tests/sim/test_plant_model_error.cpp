@@ -62,6 +62,7 @@ TEST(PlantModelError, TwistSweepOnTheBenchGrowsWithPressureAsInTable42) {
 std::vector<std::pair<double, double>> chordErrorsOverDeflection(double eta_ref) {
   PlantParams p = testing::benchPlantParams();
   p.curvature.mid_excess_at_reference = eta_ref;
+  p.curvature.distal_gradient = 0.0;  // the mid-section term alone
   p.pressure.bend_at_zero_mm = 0.0;  // no load: the profile alone
   p.pressure.bend_growth_mm = 0.0;
   CathLabPlant plant(p);
@@ -102,6 +103,39 @@ TEST(PlantModelError, AnUnevenBendShortensTheChordMoreTheFurtherTheShaftIsBent) 
   ASSERT_GT(with.back().first, 75.0);
   EXPECT_LT(with.back().second, -0.4);
   EXPECT_GT(with.back().second, -2.0);
+}
+
+TEST(PlantModelError, TheDistalGradientMovesTheSectionsEndMoreTheFurtherTheShaftIsBent) {
+  // ε < 0: the distal part (the tip coil's) bends less than the proximal. Like η it grows as
+  // (θ/70°)^6, so the section's end leaves the arc of (2.2) only at large bends, while the tip
+  // still turns by θ (the coils' (3.5) reading), at 0 mmHg in free air.
+  PlantParams p = testing::benchPlantParams();
+  p.curvature.mid_excess_at_reference = 0.0;
+  p.curvature.distal_gradient = -0.1;
+  p.pressure.bend_at_zero_mm = 0.0;
+  p.pressure.bend_growth_mm = 0.0;
+  CathLabPlant plant(p);
+  plant.setChamberPressure(0.0);
+  double t = 0.0, previous = 0.0, last_deflection = 0.0;
+  for (double knob = 14.0; knob <= 40.0; knob += 2.0) {
+    plant.advance({127.0, 0.0, knob}, t += 0.1);
+    const PlantTruth tr = plant.truth();
+    const Eigen::Isometry3d T_base_tracker = tr.T_tracker_base.inverse();
+    const Eigen::Vector3d o4 = T_base_tracker * tr.o4_mm;
+    const double off_arc = (o4 - model::bendEndPosition(p.catheter, tr.joints)).norm();
+    const Eigen::Vector3d tip_dir = (T_base_tracker * tr.o6_mm - o4).normalized();
+    const double turn = std::acos(std::clamp(tip_dir.z(), -1.0, 1.0));
+    EXPECT_NEAR(turn, 2.0 * (kHalfPi - tr.joints.theta3_rad), 1e-6) << "the tip turn is the joints' " << knob;
+    EXPECT_GE(off_arc, previous - 1e-9) << "grows with the bend, knob " << knob;
+    if (tr.deflection_deg < 35.0) {
+      EXPECT_LT(off_arc, 0.05) << tr.deflection_deg;
+    }
+    previous = off_arc;
+    last_deflection = tr.deflection_deg;
+  }
+  ASSERT_GT(last_deflection, 70.0);
+  EXPECT_GT(previous, 0.3);
+  EXPECT_LT(previous, 3.0);
 }
 
 TEST(PlantModelError, InVivoFreeMotionErrorIsTwoToFiveMillimetres) {

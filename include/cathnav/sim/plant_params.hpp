@@ -57,11 +57,13 @@ struct TranslationTransferParams {
 /// error, present in free air): κ(s) = κ̄·(1 + ε·u + η(θ)·(1 − 3u²)), u = 2s/L − 1 ∈ [−1, 1],
 /// κ̄ = θ/L. Both terms have zero mean over the section, so the tip still turns by θ (what the
 /// coils measure); η > 0 concentrates the bend in the middle and shortens the chord, ε > 0 bends
-/// the distal end more. η grows with the bend, η(θ) = η_ref·(θ/θ_ref)^n, as the pull wire
-/// compresses the section harder the further it is pulled.
+/// the distal end more. Both grow with the bend, η(θ) = η_ref·(θ/θ_ref)^n and
+/// ε(θ) = ε_ref·(θ/θ_ref)^n, as the pull wire compresses the section harder the further it is
+/// pulled (and the stiffer part, the one carrying the tip coil, lags the more); η is capped at
+/// (1 − |ε|)/2 so that κ never changes sign.
 struct CurvatureProfileParams {
   double mid_excess_at_reference = 0.0;  ///< η_ref
-  double distal_gradient = 0.0;          ///< ε
+  double distal_gradient = 0.0;          ///< ε_ref
   double reference_deflection_deg = 90.0;  ///< θ_ref
   double growth_exponent = 2.0;            ///< n
 };

@@ -132,15 +132,23 @@ TEST(SafetyClamp, ConservativeSensitivityScalesWithReachAndSlopes) {
   EXPECT_NEAR(s[2], 40.0 * 2.0 * M_PI / 180.0, 1e-12);
 }
 
+namespace {
+MotionCommand moveTo(const model::HandlePosition& target, const std::array<double, 3>& speeds,
+                     const std::array<int, 3>& phase) {
+  MotionCommand c;
+  c.kind = MotionCommand::Kind::Move;
+  c.target = target;
+  c.speed_units_s = speeds;
+  c.phase = phase;
+  return c;
+}
+}  // namespace
+
 TEST(SafetyClamp, AxesWhoseTipDirectionsAreOrthogonalAddAsVectors) {
   // A twist moves the tip about the shaft axis, across the bending plane in which the knob moves
   // it: with that known (coupling 0), 50 mm/s of twist and 40 mm/s of knob are 64 mm/s, not 90.
   const auto limits = SafetyLimits::fromRobot(navtest::thesisRobot(), 20.0, 60.0);
-  MotionCommand c;
-  c.kind = MotionCommand::Kind::Move;
-  c.target = {50.0, 90.0, 10.0};
-  c.speed_units_s = {67.0, 100.0, 40.0};
-  c.phase = {1, 0, 0};
+  const MotionCommand c = moveTo({50.0, 90.0, 10.0}, {67.0, 100.0, 40.0}, {1, 0, 0});
   TipSensitivity s{1.0, 0.5, 1.0};
   s.coupling = {1.0, 1.0, 0.0};  // (travel, twist), (travel, knob), (twist, knob)
   const auto out = clampCommand(c, limits, s);
@@ -175,11 +183,7 @@ TEST(SafetyClamp, NoTipVelocityWithinTheSensitivityBoundsExceedsTheLimitAfterCla
       const auto& b = g[static_cast<std::size_t>(pairs[p].second)];
       s.coupling[p] = std::abs(a.dot(b)) / (a.norm() * b.norm());
     }
-    MotionCommand c;
-    c.kind = MotionCommand::Kind::Move;
-    c.target = {100.0, 0.0, 0.0};
-    c.speed_units_s = {speed(rng), speed(rng), speed(rng)};
-    c.phase = {ph(rng), ph(rng), ph(rng)};
+    const MotionCommand c = moveTo({100.0, 0.0, 0.0}, {speed(rng), speed(rng), speed(rng)}, {ph(rng), ph(rng), ph(rng)});
     const MotionCommand out = clampCommand(c, limits, s);
     for (int phase = 0; phase <= 1; ++phase) {
       // The worst signs: each axis may run either way.
@@ -198,11 +202,7 @@ TEST(SafetyClamp, NoTipVelocityWithinTheSensitivityBoundsExceedsTheLimitAfterCla
 
 TEST(SafetyClamp, ANonFiniteSensitivityRejectsTheMove) {
   const auto limits = SafetyLimits::fromRobot(navtest::thesisRobot(), 20.0, 60.0);
-  MotionCommand c;
-  c.kind = MotionCommand::Kind::Move;
-  c.target = {50.0, 90.0, 10.0};
-  c.speed_units_s = {10.0, 10.0, 10.0};
-  c.phase = {0, 1, 0};
+  const MotionCommand c = moveTo({50.0, 90.0, 10.0}, {10.0, 10.0, 10.0}, {0, 1, 0});
   ClampReport rep;
   const TipSensitivity s{1.0, std::nan(""), 1.0};
   EXPECT_EQ(clampCommand(c, limits, s, &rep).kind, MotionCommand::Kind::None);

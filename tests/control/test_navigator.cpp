@@ -213,50 +213,55 @@ double firstMoveDelay(FakeCathLab& lab, Navigator& nav) {
   return lab.t() - t0;
 }
 
+// A CathNav navigator after 2 s of tracking at rest, and a target a coarse move away.
+struct RestingNavigator {
+  FakeCathLab lab;
+  Navigator nav;
+  Eigen::Vector3d target;
+  RestingNavigator() : nav(makeNavigator(ControllerKind::CathNav, lab)) {
+    warmUp(lab, nav);
+    target = reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad);
+  }
+  // The first move came no sooner than a fresh look takes.
+  void expectFirstMoveWaitsForALook() {
+    const double delay = firstMoveDelay(lab, nav);
+    ASSERT_GE(delay, 0.0) << nav.status().message;
+    EXPECT_GE(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s - 1e-9);
+  }
+};
+
 TEST(Navigator, CathNavPlansTheFirstMoveAtOnceFromFramesTakenAtRestBeforeTheGoal) {
   // The reference coil has lain on the target for longer than a heart cycle and the robot has not
   // moved: those frames describe tip and target, so no look has to be waited for.
-  FakeCathLab lab;
-  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
-  warmUp(lab, nav);
-  lab.setReferenceTracker(reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad));
-  runUntil(lab, nav, [] { return false; }, 1.0);
-  const double delay = firstMoveDelay(lab, nav);
-  ASSERT_GE(delay, 0.0) << nav.status().message;
+  RestingNavigator r;
+  r.lab.setReferenceTracker(r.target);
+  runUntil(r.lab, r.nav, [] { return false; }, 1.0);
+  const double delay = firstMoveDelay(r.lab, r.nav);
+  ASSERT_GE(delay, 0.0) << r.nav.status().message;
   EXPECT_LT(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s) << "waited for a look it already had";
 }
 
 TEST(Navigator, CathNavDoesNotLookBackPastTheMomentTheReferenceCoilWasPlaced) {
   // The coil jumped onto the target just before the goal: the frames before describe another
   // place, so the first move waits for a look at the new one.
-  FakeCathLab lab;
-  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
-  warmUp(lab, nav);
-  lab.setReferenceTracker(reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad));
-  cycle(lab, nav);
-  const double delay = firstMoveDelay(lab, nav);
-  ASSERT_GE(delay, 0.0) << nav.status().message;
-  EXPECT_GE(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s - 1e-9);
+  RestingNavigator r;
+  r.lab.setReferenceTracker(r.target);
+  cycle(r.lab, r.nav);
+  r.expectFirstMoveWaitsForALook();
 }
 
 TEST(Navigator, CathNavDoesNotLookBackOverAReferenceCoilThatWasMovingSmoothly) {
   // Carried to the target at 30 mm/s (0.75 mm a frame: no jump), the coil's positions of the last
   // cycle spread far beyond the heartbeat's: they are not a picture of the target.
-  FakeCathLab lab;
-  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
-  warmUp(lab, nav);
-  const Eigen::Vector3d target = reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad);
-  const Eigen::Vector3d from = target + Eigen::Vector3d(0.0, 30.0, 0.0);
-  const double t0 = lab.t();
-  while (lab.t() < t0 + 1.0) {
-    const double a = std::min(1.0, (lab.t() - t0) / 1.0);
-    lab.setReferenceTracker(from + a * (target - from));
-    cycle(lab, nav);
+  RestingNavigator r;
+  const Eigen::Vector3d from = r.target + Eigen::Vector3d(0.0, 30.0, 0.0);
+  const double t0 = r.lab.t();
+  while (r.lab.t() < t0 + 1.0) {
+    r.lab.setReferenceTracker(from + std::min(1.0, r.lab.t() - t0) * (r.target - from));
+    cycle(r.lab, r.nav);
   }
-  lab.setReferenceTracker(target);
-  const double delay = firstMoveDelay(lab, nav);
-  ASSERT_GE(delay, 0.0) << nav.status().message;
-  EXPECT_GE(delay, navtest::navParams(ControllerKind::CathNav).coarse_settle_s - 1e-9);
+  r.lab.setReferenceTracker(r.target);
+  r.expectFirstMoveWaitsForALook();
 }
 
 TEST(Navigator, CathNavNeverJudgesArrivalFromFramesTakenBeforeTheGoal) {

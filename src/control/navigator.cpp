@@ -42,6 +42,14 @@ constexpr double kCouplingMargin = 0.2;
 // bending and the uneven bend put the plant's tip 1.5–3 mm off the model's (a 150°/s twist of
 // a 4° bend drove the tip at 20.9 mm/s against a 20 mm/s limit, random seed 22, trial 6).
 constexpr double kOffAxisMarginMm = 3.0;
+// A fine correction on tissue that got less than kHeldProgressRatio of its planned progress was
+// held back by the wall's friction; the next asks for kStictionBoost times its part along the
+// wall (never more into it). Thesis protocol, seeds 1–8, mean of the median durations: 5.67 s
+// without, 5.39 / 5.28 / 5.47 s with 1.4 / 1.6 / 1.8 (2.2: random p95 over 15 s on 12 seeds).
+constexpr double kStictionBoost = 1.6;
+constexpr double kHeldProgressRatio = 0.5;
+// Fine corrections planned shorter than this are noise and play, not a test of the wall.
+constexpr double kMinJudgedFineMm = 0.3;
 // A step between consecutive frames (25 ms) that heart motion cannot make: the coil was moved.
 constexpr double kReferenceJumpMm = 4.0;
 
@@ -381,6 +389,7 @@ void Navigator::engage(NavTask task, double now_s) {
   approach_dir_F_.setZero();
   approach_stage_ = 0;
   fine_moves_ = 0;
+  last_fine_expected_mm_ = 0.0;
   probes_ = 0;
   last_distance_mm_ = -1.0;
   move_forward_ = false;
@@ -1078,6 +1087,9 @@ MotionCommand Navigator::stepCathNav(double now_s) {
     dq_meas.x() = (dtip - J.col(1) * dq_meas.y() - J.col(2) * dq_meas.z()).z();
     controller_.jointStep(last_cmd_dq_, dq_meas);
   }
+  const double last_progress = last_distance_mm_ >= 0.0 ? last_distance_mm_ - d : 0.0;
+  const bool held = tissue && d <= params_.coarse_zone_mm && last_fine_expected_mm_ > kMinJudgedFineMm &&
+                    last_progress < kHeldProgressRatio * last_fine_expected_mm_;
   last_distance_mm_ = d;
   double max_move = recovering_ ? 0.5 * params_.max_move_mm : params_.max_move_mm;
   if (tissue && approach_stage_ == 1) max_move = std::min(max_move, params_.precontact_mm + params_.contact_tolerance_mm);
@@ -1085,9 +1097,17 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   // approaches from one side and the axes do not reverse, so their backlash does not matter.
   const double gain = d <= params_.coarse_zone_mm ? params_.fine_task_gain : 1.0;
   if (d <= params_.coarse_zone_mm) ++fine_moves_;
-  const Eigen::Vector3d p_d = clampToWorkspace(tip + (goal - tip) * std::min(gain, max_move / std::max(d, 1e-9)),
-                                               params_.workspace_radius_mm);
+  Eigen::Vector3d step = (goal - tip) * std::min(gain, max_move / std::max(d, 1e-9));
+  if (held && approach_dir_F_.norm() > 0.5) {
+    // The approach normal stands for the wall's: the part of the step along it is left alone.
+    const Eigen::Vector3d n = approach_dir_F_.normalized();
+    const Eigen::Vector3d normal = step.dot(n) * n;
+    step = normal + kStictionBoost * (step - normal);
+  }
+  const Eigen::Vector3d p_d = clampToWorkspace(tip + step, params_.workspace_radius_mm);
   move_expected_progress_mm_ = d - (goal - p_d).norm();
+  // What this correction was meant to achieve without the boost: the next decision judges it.
+  last_fine_expected_mm_ = d <= params_.coarse_zone_mm ? d - (goal - (tip + (goal - tip) * gain)).norm() : 0.0;
   return cathnavMove(*q, tip, p_d, now_s);
 }
 

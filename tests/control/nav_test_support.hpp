@@ -145,14 +145,16 @@ class FakeCathLab {
   void setTrueCatheter(const model::CatheterParams& c) { cat_ = c; }
   /// Places the reference coil at a tracker point / at the tip position for joints q.
   void setReferenceTracker(const Eigen::Vector3d& p) { reference_tracker_ = p; }
+  /// The reference coil's orientation (its z is the coil axis; identity by default).
+  void setReferenceOrientation(const Eigen::Quaterniond& q) { reference_orientation_ = q; }
   Eigen::Vector3d trackerPointFor(const model::ShaftJoints& q) const {
     return T_tracker_base_ * (model::tipPosition(cat_, q) + push_base_mm_);
   }
   void setReferenceValid(bool v) { reference_valid_ = v; }
   /// While set, the tip is stuck where it is (anatomy holds it): commands change the handle only.
   void freezeTip(bool frozen) {
+    if (frozen && !frozen_) frozen_tip_ = tipTracker();  // where the tip is now, before it sticks
     frozen_ = frozen;
-    frozen_tip_ = tipTracker();
   }
   void setTrackerDelivering(bool on) { delivering_ = on; }
   /// A sideways push on the distal shaft that does not turn with it (flow drag, §4.3): the tip
@@ -202,6 +204,7 @@ class FakeCathLab {
     auto& s3 = f.coil(control::TrackedCoil::Reference);
     s3.valid = reference_valid_;
     s3.pose.position_mm = reference_tracker_;
+    s3.pose.orientation = reference_orientation_;
     return f;
   }
 
@@ -305,6 +308,7 @@ class FakeCathLab {
   double d1_offset_ = 127.0;  // d1 = 0 at travel 127 (translation slope 1, intercept 0)
   Eigen::Isometry3d T_tracker_base_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d reference_tracker_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond reference_orientation_ = Eigen::Quaterniond::Identity();
   bool reference_valid_ = true;
   bool frozen_ = false;
   Eigen::Vector3d frozen_tip_ = Eigen::Vector3d::Zero();

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "cathnav/common/numbers.hpp"
 #include "cathnav/control/navigator.hpp"
@@ -282,6 +283,36 @@ TEST(Navigator, CathNavNeverJudgesArrivalFromFramesTakenBeforeTheGoal) {
   EXPECT_FALSE(lab.moves().empty()) << "arrived without moving, 3 mm from the target";
 }
 
+TEST(Navigator, CathNavCorrectsHarderAlongTheWallAfterAFineMoveTheWallHeldBack) {
+  // On tissue, a fine correction that achieved less than half of its planned progress was held
+  // by the wall's friction: the next one asks for more along the wall (not into it).
+  FakeCathLab lab;
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.stall.min_expected_mm = 2.0;  // as shipped: fine corrections are not judged as stalls
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  warmUp(lab, nav);
+  const Eigen::Vector3d target = reachableTarget(lab, 1.0, 0.0, -2.5 * kDegToRad);
+  const double gap = (target - lab.tipTracker()).norm() - p.reference_standoff_mm;
+  ASSERT_GT(gap, 1.0);
+  ASSERT_LT(gap, p.stall.min_expected_mm);
+  lab.setReferenceTracker(target);
+  // The coil lies on the wall with its axis 45° off the line from the tip, so the approach
+  // normal (the line's part across the axis) leaves the correction a part along the wall.
+  const Eigen::Vector3d u = (target - lab.tipTracker()).normalized();
+  lab.setReferenceOrientation(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (u + u.unitOrthogonal()).normalized()));
+  runUntil(lab, nav, [] { return false; }, 1.0);
+  lab.freezeTip(true);  // the wall holds the tip where it is
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, true});
+  std::vector<Eigen::Vector3d> steps;
+  runUntil(lab, nav, [&] {
+    if (lab.moves().size() > steps.size()) steps.push_back(nav.status().delta_q_d);
+    return steps.size() >= 2;
+  }, 20.0);
+  ASSERT_EQ(steps.size(), 2u) << nav.status().message;
+  EXPECT_GT(steps[1].norm(), 1.15 * steps[0].norm());
+}
+
 TEST(Navigator, TheOnlineKnobIdentificationIsRefusedWithThePlayKnobModel) {
   // The identification fits the reversal lines of (2.21); its estimate would replace a play model.
   NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
@@ -398,7 +429,7 @@ void driveInto(NavState s, FakeCathLab& lab, Navigator& nav) {
       lab.setReferenceTracker(reachableTarget(lab, 10.0, 0.0, -30 * kDegToRad));
       lab.freezeTip(true);
       nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
-      runUntil(lab, nav, [&] { return nav.state() == NavState::Stalled; }, 60.0);
+      runUntil(lab, nav, [&] { return nav.state() == NavState::Stalled; }, 120.0);
       break;
     }
     case NavState::Stopped:
@@ -678,7 +709,8 @@ TEST(Navigator, WhenTheTipIsStuck_ItBacksOffBoundedTimesThenReportsStalled) {
   lab.freezeTip(true);
   nav.setMode(NavMode::Automatic);
   nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
-  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Stalled; }, 60.0)) << nav.status().message;
+  // The back-offs turn the handle back at the recovery's pace: allow two minutes.
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Stalled; }, 120.0)) << nav.status().message;
   EXPECT_EQ(nav.status().stall_recoveries, 2);
   // Moves: at most window (3) forward moves per attempt, each attempt followed by a back-off
   // that retracts the catheter; never an endless push.

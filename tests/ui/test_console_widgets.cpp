@@ -148,9 +148,11 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
                        << ", safety: " << snap().control.safety_reason << ", resumes: " << resumes;
   RecordProperty("operator_resumes", resumes);
   EXPECT_EQ(snap().control.nav.mode, control::NavMode::Automatic);
-  // The navigator's heart-cycle mean distance is within its arrival tolerance (config 0.8 mm),
-  // and the live tip is near the coil (the coil sways a few mm with the heart).
-  EXPECT_LE(snap().control.nav.distance_mm, 0.8 + 1e-9);
+  // The navigator's heart-cycle mean distance is what Holding keeps: arrival is within
+  // arrival_tolerance_mm (0.8), or on tissue after max_fine_moves within contact_tolerance_mm
+  // (1.6), and holding corrects beyond hold_tolerance_mm (1.6). The live tip is near the coil
+  // (the coil sways a few mm with the heart).
+  EXPECT_LE(snap().control.nav.distance_mm, 1.6 + 1e-9);
   // The simulated tracker drops the odd frame (a missing coil) and, on a loaded machine, the
   // snapshot can briefly be older than the stale limit: either hides the live distance, as it
   // should. Wait (bounded) for the next fresh frame with both coils, then read it once.

@@ -282,8 +282,9 @@ class Navigator {
 
   // Automatic navigation state.
   Eigen::Vector3d approach_dir_F_ = Eigen::Vector3d::Zero();
-  int approach_stage_ = 0;
-  int fine_moves_ = 0;  ///< on-tissue targets: 0 lining up in free space, 1 final approach
+  int approach_stage_ = 0;  ///< on-tissue targets: 0 lining up in free space, 1 final approach
+  int fine_moves_ = 0;       ///< fine corrections in this task
+  double last_fine_expected_mm_ = 0.0;  ///< planned progress of the last fine correction (0: none)
   double last_distance_mm_ = -1.0;
   StraightLineStepPlanner step_planner_;
   bool plan_started_ = false;

@@ -35,7 +35,9 @@ constexpr double kRestingSpreadMm = 8.0;
 // Factor on the model's tip sensitivities (length, slopes of the real catheter above the model's).
 constexpr double kSensitivityMargin = 1.3;
 // Added to the model's |cos| between two axes' tip-velocity directions in the tip-speed bound
-// (sensitivityAt): ≈ 11° of direction error, more than the plant's out-of-plane bend gives.
+// (sensitivityAt): ≈ 11° of direction error. Checked on the plant's own shape, not the model's
+// (NavBench.NeitherControllerDrivesTheTipFasterThanTheTipSpeedLimit; random seeds 1–24: at most
+// 19.3 mm/s against 20).
 constexpr double kCouplingMargin = 0.2;
 // The tip's distance from the shaft axis (|∂p/∂θ2|) can exceed the model's by the model's
 // position error, which a relative margin misses on a nearly straight shaft: flow and pressure

@@ -452,7 +452,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
       } else if (c.kind == control::MotionCommand::Kind::Halt) {
         os << " HALT";
       }
-      os << " k2=" << nav.actuationMaps().twist().params().slope << " a=" << nav.actuationMaps().knob().params().slope;
+      os << " vmax=" << lab.maxRobotTipSpeed_mm_s() << " k2=" << nav.actuationMaps().twist().params().slope << " a=" << nav.actuationMaps().knob().params().slope;
       if (!nav.status().message.empty()) os << " [" << nav.status().message << "]";
       ctx.options.trace(os.str());
     }

@@ -516,9 +516,15 @@ MotionCommand Navigator::handleSpaceMove(const model::HandlePosition& target, co
 }
 
 TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& qs) const {
-  const auto& ap = maps_.knob().params();
-  const double k1 = maps_.translation().params().slope;
-  const double k2 = maps_.twist().params().slope;
+  // The configurations below are the ones the maps say the move passes through. An online
+  // identification can make the maps mispredict the bend (a knob read low bends the shaft
+  // further than planned, and the twist that follows swings a longer radius): with it on, the
+  // plant's tip reached 24–38 mm/s against the 20 mm/s limit (random seeds 1–4, reversal-line
+  // knob). The bound is then the configuration-independent one.
+  if (params_.identify_online) return conservativeSensitivity();
+  const double k1 = boundingSlopes()[0];
+  const double k2 = boundingSlopes()[1];
+  const double a = boundingSlopes()[2];
   TipSensitivity s;
   s.coupling = {0.0, 0.0, 0.0};
   // The configurations given and the midpoints between consecutive ones: the column directions
@@ -533,7 +539,7 @@ TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& q
     const Eigen::Matrix3d J = model::positionJacobian(catheter_, q);
     s[0] = std::max(s[0], J.col(0).norm() * k1);
     radius_mm = std::max(radius_mm, J.col(1).norm());
-    s[2] = std::max(s[2], J.col(2).norm() * ap.slope * kDegToRad);
+    s[2] = std::max(s[2], J.col(2).norm() * a * kDegToRad);
     const std::array<std::pair<int, int>, 3> pairs{{{0, 1}, {0, 2}, {1, 2}}};
     for (std::size_t p = 0; p < pairs.size(); ++p) {
       const Eigen::Vector3d a = J.col(pairs[p].first), b = J.col(pairs[p].second);
@@ -553,10 +559,21 @@ TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& q
   return s;
 }
 
+std::array<double, 3> Navigator::boundingSlopes() const {
+  // The tip-speed bound takes the larger of the identified and the configured slope of each map:
+  // an online identification that reads a slope low (noise, play taken for slope) must not raise
+  // the speeds.
+  const ActuationParams& nominal = params_.actuation;
+  return {std::max(maps_.translation().params().slope, nominal.translation.slope),
+          std::max(maps_.twist().params().slope, nominal.twist.slope),
+          std::max(maps_.knob().params().slope, nominal.knob.slope)};
+}
+
 TipSensitivity Navigator::conservativeSensitivity() const {
   const double reach = catheter_.bending_length_mm + catheter_.tip_length_mm;
-  TipSensitivity s = conservativeTipSensitivity(reach, maps_.twist().params().slope, maps_.knob().params().slope, reach);
-  s[0] = std::max(1.0, maps_.translation().params().slope);
+  const std::array<double, 3> k = boundingSlopes();
+  TipSensitivity s = conservativeTipSensitivity(reach, k[1], k[2], reach);
+  s[0] = std::max(1.0, k[0]);
   for (double& v : s.per_unit) v *= kSensitivityMargin;
   return s;
 }

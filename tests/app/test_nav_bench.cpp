@@ -63,6 +63,25 @@ TEST(NavBench, NeitherControllerDrivesTheTipFasterThanTheTipSpeedLimit) {
   for (const auto& s : rep.summaries) EXPECT_GT(s.max_robot_tip_speed_mm_s, 1.0) << "no motion measured";
 }
 
+TEST(NavBench, WithTheOnlineIdentificationTheTipStaysWithinTheSpeedLimitBarTheShaftsOwnSlips) {
+  // The identified maps can mispredict the bend a move makes, and with it the radius a following
+  // twist swings: the bound then ignores the configuration (Navigator::sensitivityAt). Before
+  // that, trial 21 of random seed 2 drove the tip at 26 mm/s. What remains above the limit is
+  // the shaft's own stick-slip (a slip turns it faster than the handle), a few per cent.
+  config::AppConfig cfg = shippedConfig();
+  cfg.controller.cathnav.identify_online = true;
+  cfg.controller.cathnav.knob_hysteresis = "reversal_lines";  // what the identification fits
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Random;
+  o.seed = 2;
+  o.trials = 24;
+  o.controllers = {control::ControllerKind::CathNav};
+  const auto rep = app::runNavigationBenchmark(o, cfg, defaultPlant());
+  ASSERT_EQ(rep.summaries.size(), 1u);
+  EXPECT_GT(rep.summaries[0].max_robot_tip_speed_mm_s, 1.0) << "no motion measured";
+  EXPECT_LE(rep.summaries[0].max_robot_tip_speed_mm_s, 1.05 * cfg.controller.max_tip_speed_mm_s);
+}
+
 TEST(NavBench, TheSameSeedGivesTheSameFigures) {
   app::NavBenchOptions o;
   o.protocol = app::BenchProtocol::Random;

@@ -194,6 +194,8 @@ class Navigator {
   /// Start of the frames that describe the current situation (see the definition).
   double observationStart(double now_s, double heart_period_s) const;
   TipSensitivity conservativeSensitivity() const;
+  /// Travel, twist and knob slopes for the tip-speed bound (see the definition).
+  std::array<double, 3> boundingSlopes() const;
 
   // Tasks.
   bool initialize(double now_s);

@@ -54,14 +54,18 @@ void VirtualCathLab::stepPlant(double t_s) {
   max_wall_push_mm_ = std::max(max_wall_push_mm_, tr.wall_push_mm);
   if (!cfg_.robot.withinLimits(h)) ++limit_violations_;
   if (!busy_) {
-    recent_joints_.clear();
+    recent_tips_.clear();
     return;
   }
-  recent_joints_.emplace_back(t_s, tr.joints);
-  while (recent_joints_.size() > 2 && t_s - recent_joints_[1].first >= kTipSpeedWindow_s - 1e-9) recent_joints_.pop_front();
-  const double w = t_s - recent_joints_.front().first;
+  // The free tip for the joints of now, in one fixed physiological state (the plant's at t = 0):
+  // heartbeat and breathing are then the same for every sample and drop out of the differences,
+  // at one shape evaluation per plant step (two, at the instant of each sample, took 40 % of the
+  // benchmark's run time; sampling every 10 or 20 ms instead missed the peaks by up to 0.9 mm/s).
+  recent_tips_.emplace_back(t_s, plant_.freeTipFor(tr.joints, 0.0));
+  while (recent_tips_.size() > 2 && t_s - recent_tips_[1].first >= kTipSpeedWindow_s - 1e-9) recent_tips_.pop_front();
+  const double w = t_s - recent_tips_.front().first;
   if (w >= kTipSpeedWindow_s - 1e-9) {
-    const double moved = (plant_.freeTipFor(tr.joints, t_s) - plant_.freeTipFor(recent_joints_.front().second, t_s)).norm();
+    const double moved = (recent_tips_.back().second - recent_tips_.front().second).norm();
     max_robot_tip_speed_mm_s_ = std::max(max_robot_tip_speed_mm_s_, moved / w);
   }
 }

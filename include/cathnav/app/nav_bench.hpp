@@ -69,9 +69,10 @@ class VirtualCathLab {
   /// Worst wall push (plant's contact proxy) and the number of limit violations since reset.
   double maxWallPush_mm() const { return max_wall_push_mm_; }
   /// Fastest the robot moved the free tip since reset, over any kTipSpeedWindow_s while a stage
-  /// moved: |free tip(q(t), t) − free tip(q(t − w), t)| / w from the plant's own shape, so the
-  /// heartbeat and breathing (the same at both joint states) drop out. Slips and the knob's
-  /// dead-zone exit are shorter than the window and count at their mean speed over it.
+  /// moved: |free tip(q(t)) − free tip(q(t − w))| / w from the plant's own shape, both in one
+  /// fixed physiological state (the plant's at t = 0), so that heartbeat and breathing drop out.
+  /// Slips and the knob's dead-zone exit are shorter than the window and count at their mean
+  /// speed over it.
   double maxRobotTipSpeed_mm_s() const { return max_robot_tip_speed_mm_s_; }
   static constexpr double kTipSpeedWindow_s = 0.1;
   int limitViolations() const { return limit_violations_; }
@@ -99,7 +100,7 @@ class VirtualCathLab {
   double max_wall_push_mm_ = 0.0;
   int limit_violations_ = 0;
   double max_robot_tip_speed_mm_s_ = 0.0;
-  std::deque<std::pair<double, model::ShaftJoints>> recent_joints_;  ///< the last window while moving
+  std::deque<std::pair<double, Eigen::Vector3d>> recent_tips_;  ///< free tips of the last window while moving
 };
 
 // ---------------------------------------------------------------------------------------------

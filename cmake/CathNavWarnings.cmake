@@ -2,6 +2,8 @@
 add_library(cathnav_warnings INTERFACE)
 target_compile_options(cathnav_warnings INTERFACE -Wall -Wextra -Wpedantic -Werror)
 
+set(CATHNAV_SANITIZE_LAYER_OPT "-O1" CACHE STRING "Optimisation of the src/ layers in a sanitizer tree (empty: the build type's)")
+
 # cathnav_layer(NAME DIR DEPS...) builds one architecture layer from every .cpp in src/DIR.
 # Layers are globbed so that adding a file never needs a CMake edit.
 function(cathnav_layer name dir)
@@ -11,6 +13,12 @@ function(cathnav_layer name dir)
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/include)
     target_link_libraries(${name} PUBLIC ${ARGN} PRIVATE cathnav_warnings)
     set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    if(CATHNAV_SANITIZE AND CATHNAV_SANITIZE_LAYER_OPT)
+      # The sanitizer trees are Debug builds (-O0). Eigen-heavy layer code at -O0 under a
+      # sanitizer runs ~300x slower than the release tree, which made the benchmark-driven tests
+      # the long pole of CI; the layers get light optimisation, the tests stay at -O0.
+      target_compile_options(${name} PRIVATE ${CATHNAV_SANITIZE_LAYER_OPT})
+    endif()
     cathnav_pch(${name} ${CATHNAV_PCH_CORE})
   else()
     add_library(${name} INTERFACE)

@@ -428,6 +428,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
   CycleVectorAverage truth_vec(heart_T);
   double last_truth = kNaN, last_tracker = kNaN;
   control::NavState traced_state = control::NavState::Idle;
+  bool traced_busy = false;
   auto cycle = [&] {
     t += dt;
     lab.advanceTo(t);
@@ -439,6 +440,12 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
       lab.countViolation();
     }
     lab.send(c);
+    if (ctx.options.trace && rs.busy != traced_busy) {
+      traced_busy = rs.busy;
+      std::ostringstream os;
+      os << std::fixed << std::setprecision(3) << "t=" << t << (rs.busy ? " robot busy" : " robot idle");
+      ctx.options.trace(os.str());
+    }
     if (ctx.options.trace && (c.kind != control::MotionCommand::Kind::None || nav.state() != traced_state)) {
       traced_state = nav.state();
       const sim::PlantTruth tr = lab.plant().truth();

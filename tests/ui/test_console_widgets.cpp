@@ -141,6 +141,7 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   ASSERT_TRUE(QTest::qWaitFor([&] { return readLive(&tip_before, &distance_before); }, 2000));
   ASSERT_GT(distance_before, 5.0) << "the landmark must be away from the start pose for this test to mean anything";
 
+  const std::uint64_t moves_before = snap().control.nav.moves_issued;
   QTest::mouseClick(find<QPushButton>("navigate"), Qt::LeftButton);
   int resumes = 0;
   const bool arrived = waitUntilHoldingAutomatic(90000, &resumes);
@@ -173,8 +174,15 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   EXPECT_GT(plots->pointCount(PlotsPanel::DistanceLive), 40);
   EXPECT_GT(plots->pointCount(PlotsPanel::Theta3), 10);
   EXPECT_GT(plots->pointCount(PlotsPanel::DistanceNavigator), 0);
-  EXPECT_GE(plots->pointCount(PlotsPanel::DeltaTheta3Desired), 1);
-  EXPECT_EQ(plots->pointCount(PlotsPanel::DeltaTheta3Desired), plots->pointCount(PlotsPanel::DeltaTheta3Actual));
+  // δq_a of a move is the change of the estimate up to the next move's decision, so a task
+  // reached in one move has no such pair to plot (a faster first move made that happen here).
+  const std::uint64_t moves = snap().control.nav.moves_issued - moves_before;
+  const int iterations = plots->pointCount(PlotsPanel::DeltaTheta3Desired);
+  EXPECT_LE(iterations, static_cast<int>(moves) - 1) << moves << " moves";
+  if (moves >= 2) {
+    EXPECT_GE(iterations, 1) << moves << " moves";
+  }
+  EXPECT_EQ(iterations, plots->pointCount(PlotsPanel::DeltaTheta3Actual));
   // The live distance came down from where it started.
   EXPECT_GT(plots->points(PlotsPanel::DistanceLive).front().y(), plots->points(PlotsPanel::DistanceLive).back().y() + 3.0);
 
@@ -189,7 +197,7 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   const QByteArray text = f.readAll();
   EXPECT_TRUE(text.startsWith("curve,x,y\n"));
   EXPECT_TRUE(text.contains("distance_live_mm,"));
-  EXPECT_TRUE(text.contains("delta_theta3_desired_deg,"));
+  EXPECT_EQ(text.contains("delta_theta3_desired_deg,"), iterations > 0);
   EXPECT_GT(fs::file_size((dir / "plots.png").string()), 1000u);
 }
 

@@ -1,9 +1,10 @@
 #pragma once
 // Sample counts of the brute-force and statistical tests, smaller in the sanitizer trees.
 //
-// Under AddressSanitizer / ThreadSanitizer the trees are built without optimisation, where
-// Eigen's expression templates are not inlined: a brute-force comparison over a 1280-face mesh
-// runs about 250 times slower than in the release tree (0.24 s there, 62 s under ASan). The
+// Under AddressSanitizer / ThreadSanitizer the test code is built without optimisation (the
+// src/ layers at -O1, CATHNAV_SANITIZE_LAYER_OPT), where Eigen's expression templates in the
+// test bodies are not inlined: with the whole tree at -O0 a brute-force comparison over a
+// 1280-face mesh ran about 250 times slower than in the release tree (0.24 s there, 62 s). The
 // sanitizer trees are there to find memory errors, undefined behaviour and races, which a fifth
 // of the samples exercise just as well; the release tree runs the full counts, which is where
 // the statistics are checked.

@@ -22,6 +22,15 @@ double positionError(const std::string& json, const std::string& experiment, con
   return std::stod(m[1]);
 }
 
+/// The d4_error_mm mean of one experiment and band from the --json output.
+double d4Error(const std::string& json, const std::string& experiment, const std::string& band) {
+  const std::regex re("\"experiment\":\"" + experiment + "\",\"band_mmHg\":\"" + band +
+                      "\"[^{]*\"position_error_mm\":\\{[^}]*\\},\"d4_error_mm\":\\{\"mean\":(-?[0-9.eE+-]+)");
+  std::smatch m;
+  if (!std::regex_search(json, m, re)) return NAN;
+  return std::stod(m[1]);
+}
+
 // Two reps keep the test fast; the averaged readings then still carry ≈ 0.1 mm of noise per
 // coordinate, which adds to the 0.2 mm plant error of the lowest band.
 TEST(CliCharacterize, TwistSweepAtLowestPressureIsNearTable42) {
@@ -36,6 +45,24 @@ TEST(CliCharacterize, TwistSweepAtLowestPressureIsNearTable42) {
   // The error rises with the pressure band, as in table 4.2 (0.74 and 2.23 mm).
   EXPECT_GT(positionError(r.out, "twist", "10-20"), low);
   EXPECT_GT(positionError(r.out, "twist", "20-30"), 1.2);
+}
+
+// The chord (d4) error of the twist sweep in table 4.2 rises with the pressure: 0.22 ± 0.13,
+// 0.67 ± 0.33, 2.1 ± 1.46 mm. A bench catheter longer than the nominal 50 mm lengthens the chord
+// while the pressure shortens it, so the two cancel in some band (50.2 mm gave 0.08 / 0.34 / 1.28);
+// slightly shorter, they add.
+TEST(CliCharacterize, TwistSweepChordErrorRisesWithPressureAsInTable42) {
+  if (cathnav::test_scale::kSanitizedBuild) GTEST_SKIP() << "figures are checked in the release tree";
+  const auto r = runCli("characterize --reps 2 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const double low = d4Error(r.out, "twist", "0-10");
+  const double mid = d4Error(r.out, "twist", "10-20");
+  const double high = d4Error(r.out, "twist", "20-30");
+  EXPECT_NEAR(low, 0.22, 0.13) << r.out;
+  EXPECT_NEAR(mid, 0.67, 0.33) << r.out;
+  EXPECT_NEAR(high, 2.1, 1.46) << r.out;
+  EXPECT_LT(low, mid);
+  EXPECT_LT(mid, high);
 }
 
 TEST(CliCharacterize, TextOutputHasEveryTableAndTheLineFits) {

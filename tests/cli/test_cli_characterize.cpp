@@ -13,22 +13,22 @@ using ::testing::HasSubstr;
 
 namespace {
 
-/// The position_error_mm mean of one experiment and band from the --json output.
-double positionError(const std::string& json, const std::string& experiment, const std::string& band) {
-  const std::regex re("\"experiment\":\"" + experiment + "\",\"band_mmHg\":\"" + band +
-                      "\"[^{]*\"position_error_mm\":\\{\"mean\":(-?[0-9.eE+-]+)");
+/// The mean of one figure ("position_error_mm" or "d4_error_mm", which follows it) of one
+/// experiment and band from the --json output.
+double figureMean(const std::string& json, const std::string& experiment, const std::string& band,
+                  const std::string& figure) {
+  const std::string before = figure == "d4_error_mm" ? "\"position_error_mm\":\\{[^}]*\\}," : "";
+  const std::regex re("\"experiment\":\"" + experiment + "\",\"band_mmHg\":\"" + band + "\"[^{]*" + before +
+                      "\"" + figure + "\":\\{\"mean\":(-?[0-9.eE+-]+)");
   std::smatch m;
   if (!std::regex_search(json, m, re)) return NAN;
   return std::stod(m[1]);
 }
-
-/// The d4_error_mm mean of one experiment and band from the --json output.
+double positionError(const std::string& json, const std::string& experiment, const std::string& band) {
+  return figureMean(json, experiment, band, "position_error_mm");
+}
 double d4Error(const std::string& json, const std::string& experiment, const std::string& band) {
-  const std::regex re("\"experiment\":\"" + experiment + "\",\"band_mmHg\":\"" + band +
-                      "\"[^{]*\"position_error_mm\":\\{[^}]*\\},\"d4_error_mm\":\\{\"mean\":(-?[0-9.eE+-]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) return NAN;
-  return std::stod(m[1]);
+  return figureMean(json, experiment, band, "d4_error_mm");
 }
 
 // Two reps keep the test fast; the averaged readings then still carry ≈ 0.1 mm of noise per

@@ -7,7 +7,6 @@
 #include <string>
 
 #include "cli/cli_runner.hpp"
-#include "sanitizer_scale.hpp"
 
 using ::testing::HasSubstr;
 
@@ -31,12 +30,11 @@ double d4Error(const std::string& json, const std::string& experiment, const std
   return figureMean(json, experiment, band, "d4_error_mm");
 }
 
+// Every tree runs these checks: the sanitizer trees build the layers at -O1, where the command
+// takes about 1 s and prints the same figures as the release tree (checked under ASan).
 // Two reps keep the test fast; the averaged readings then still carry ≈ 0.1 mm of noise per
 // coordinate, which adds to the 0.2 mm plant error of the lowest band.
 TEST(CliCharacterize, TwistSweepAtLowestPressureIsNearTable42) {
-  // A statistical check of the plant's figures: the release tree runs it (the sanitizer trees
-  // run the same code unoptimised through TextOutputHasEveryTableAndTheLineFits).
-  if (cathnav::test_scale::kSanitizedBuild) GTEST_SKIP() << "figures are checked in the release tree";
   const auto r = runCli("characterize --reps 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const double low = positionError(r.out, "twist", "0-10");
@@ -52,7 +50,6 @@ TEST(CliCharacterize, TwistSweepAtLowestPressureIsNearTable42) {
 // while the pressure shortens it, so the two cancel in some band (50.2 mm gave 0.08 / 0.34 / 1.28);
 // slightly shorter, they add.
 TEST(CliCharacterize, TwistSweepChordErrorRisesWithPressureAsInTable42) {
-  if (cathnav::test_scale::kSanitizedBuild) GTEST_SKIP() << "figures are checked in the release tree";
   const auto r = runCli("characterize --reps 2 --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   const double low = d4Error(r.out, "twist", "0-10");
@@ -76,9 +73,6 @@ TEST(CliCharacterize, TextOutputHasEveryTableAndTheLineFits) {
 }
 
 TEST(CliCharacterize, KnobDeadZoneFromTheReadingsIsAboutTenDegrees) {
-  // A statistical check of the plant's figures: the release tree runs it (the sanitizer trees
-  // run the same code unoptimised through TextOutputHasEveryTableAndTheLineFits).
-  if (cathnav::test_scale::kSanitizedBuild) GTEST_SKIP() << "figures are checked in the release tree";
   const auto r = runCli("characterize --reps 2 --json");
   ASSERT_EQ(r.exit_code, 0);
   const std::regex re("\"name\":\"deflection\",\"dead_zone_deg\":(-?[0-9.eE+-]+)");

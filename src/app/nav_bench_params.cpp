@@ -65,6 +65,7 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
     p.actuation.knob.cam_ratio = k.cathnav.knob_cam_ratio;
   }
   p.identify_online = !baseline && k.cathnav.identify_online;
+  p.identify_knob_play = !baseline && k.cathnav.identify_knob_play;
   p.identification.rls = {k.rls_forgetting, 100.0, 1e5};
   p.identification.motion_threshold = 0.05;
   p.identification.engagement_threshold = 0.5;

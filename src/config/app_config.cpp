@@ -149,6 +149,11 @@ AppConfig appConfigFromToml(TomlReader& r) {
     throw ConfigError(r.fileName() + ": key 'controller.cathnav.identify_online': the online identification fits the "
                       "reversal-line knob model; set knob_hysteresis = \"reversal_lines\" to use it");
   }
+  kc.identify_knob_play = r.boolean("controller.cathnav.identify_knob_play");
+  if (kc.identify_knob_play && kc.knob_hysteresis != "play") {
+    throw ConfigError(r.fileName() + ": key 'controller.cathnav.identify_knob_play': identifies the play knob model's k3; "
+                      "set knob_hysteresis = \"play\" to use it");
+  }
   kc.stall_max_recoveries = static_cast<int>(r.integer("controller.cathnav.stall_max_recoveries", 0, 10));
   kc.stall_backoff_mm = r.number("controller.cathnav.stall_backoff_mm", 0, 50);
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "cathnav/common/numbers.hpp"
@@ -202,6 +204,82 @@ KnobParams KnobIdentifier::estimate() const {
   out.backlash_factor_k3 = std::clamp(1.0 - p(1) / out.slope, 0.0, 1.0);
   out.dead_zone_deg = std::max(p(2) / out.slope, 0.0);
   return out;
+}
+
+// ---- KnobPlayIdentifier ------------------------------------------------------------------------
+
+KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial_knob_deg,
+                                       MotionDirection initial_direction, Params params)
+    : params_(params), last_knob_deg_(initial_knob_deg) {
+  if (!(params_.k3_min >= 0.0 && params_.k3_max <= 1.0 && params_.k3_min <= params_.k3_max && params_.k3_step > 0.0)) {
+    throw std::invalid_argument("KnobPlayIdentifier: the k3 grid must lie in [0, 1] with a positive step");
+  }
+  if (params_.min_pairs < 1 || !(params_.min_knob_change_deg >= 0.0)) {
+    throw std::invalid_argument("KnobPlayIdentifier: min_pairs ≥ 1 and min_knob_change_deg ≥ 0 required");
+  }
+  if (nominal.hysteresis != KnobHysteresis::Play) {
+    throw std::invalid_argument("KnobPlayIdentifier: identifies the play model's k3 only");
+  }
+  if (params_.min_backlash_deg.empty()) throw std::invalid_argument("KnobPlayIdentifier: no candidate min_backlash_deg");
+  const int n = static_cast<int>(std::floor((params_.k3_max - params_.k3_min) / params_.k3_step + 1e-9)) + 1;
+  for (double gap0 : params_.min_backlash_deg) {
+    for (int i = 0; i < n; ++i) {
+      KnobParams p = nominal;
+      p.backlash_factor_k3 = params_.k3_min + i * params_.k3_step;
+      p.min_backlash_deg = gap0;
+      validate(p);
+      k3_.push_back(p.backlash_factor_k3);
+      min_backlash_.push_back(gap0);
+      replicas_.emplace_back(p, initial_knob_deg, initial_direction);
+    }
+  }
+  at_last_look_deg_.assign(replicas_.size(), 0.0);
+  error_sum_deg_.assign(replicas_.size(), 0.0);
+}
+
+void KnobPlayIdentifier::knobReached(double knob_deg) {
+  if (!std::isfinite(knob_deg)) return;
+  knob_travel_since_look_deg_ += std::abs(knob_deg - last_knob_deg_);
+  last_knob_deg_ = knob_deg;
+  for (auto& r : replicas_) r.update(knob_deg);
+}
+
+void KnobPlayIdentifier::addLook(double deflection_deg) {
+  if (!std::isfinite(deflection_deg)) return;
+  // A pair counts only when the knob moved between its looks: without motion every candidate
+  // predicts no change and the pair tells nothing apart.
+  if (have_look_ && knob_travel_since_look_deg_ >= params_.min_knob_change_deg) {
+    const double measured = deflection_deg - last_look_deg_;
+    for (std::size_t i = 0; i < replicas_.size(); ++i) {
+      const double predicted = replicas_[i].deflectionDeg() - at_last_look_deg_[i];
+      error_sum_deg_[i] += std::abs(measured - predicted);
+    }
+    ++pairs_;
+  }
+  for (std::size_t i = 0; i < replicas_.size(); ++i) at_last_look_deg_[i] = replicas_[i].deflectionDeg();
+  last_look_deg_ = deflection_deg;
+  knob_travel_since_look_deg_ = 0.0;
+  have_look_ = true;
+}
+
+std::size_t KnobPlayIdentifier::best() const {
+  std::size_t b = 0;
+  for (std::size_t i = 1; i < error_sum_deg_.size(); ++i) {
+    if (error_sum_deg_[i] < error_sum_deg_[b]) b = i;
+  }
+  return b;
+}
+
+double KnobPlayIdentifier::k3() const {
+  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : k3_[best()];
+}
+
+double KnobPlayIdentifier::minBacklashDeg() const {
+  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : min_backlash_[best()];
+}
+
+double KnobPlayIdentifier::meanError(std::size_t i) const {
+  return pairs_ > 0 && i < error_sum_deg_.size() ? error_sum_deg_[i] / pairs_ : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace cathnav::control

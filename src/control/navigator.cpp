@@ -121,6 +121,8 @@ void validate(const NavigatorParams& p) {
   // silently replace a play model with them.
   need(!(p.identify_online && p.actuation.knob.hysteresis == KnobHysteresis::Play), "identify_online",
        "cannot run with the play knob model (the identification fits the reversal-line model)");
+  need(!(p.identify_knob_play && p.actuation.knob.hysteresis != KnobHysteresis::Play), "identify_knob_play",
+       "needs the play knob model");
   need(std::isfinite(p.stall_backoff_mm) && p.stall_backoff_mm >= 0.0, "stall_backoff_mm", "must be ≥ 0");
   need(pos(p.arrival_tolerance_mm), "arrival_tolerance_mm", "must be > 0");
   need(pos(p.hold_tolerance_mm) && p.hold_tolerance_mm >= p.arrival_tolerance_mm, "hold_tolerance_mm",
@@ -358,6 +360,7 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
       twist_id_.emplace(params_.identification, params_.actuation.twist, robot.position.twist_deg, dir);
       knob_id_.emplace(params_.identification, params_.actuation.knob, robot.position.knob_deg, dir);
     }
+    if (params_.identify_knob_play) knob_play_id_.emplace(params_.actuation.knob, robot.position.knob_deg, dir);
     maps_started_ = true;
   }
   have_robot_ = true;
@@ -366,9 +369,11 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
     last_completed_id_ = last_issued_id_;
     move_done_s_ = now_s;
     maps_.update(robot.position);
+    if (knob_play_id_) knob_play_id_->knobReached(robot.position.knob_deg);
     if (!move_is_undo_ && journal_.marked()) journal_.record(move_from_, robot.position, move_phase_);
   } else if (!outstanding() && !robot.busy) {
     maps_.update(robot.position);  // moves made outside the navigator (a hand on the jog buttons)
+    if (knob_play_id_) knob_play_id_->knobReached(robot.position.knob_deg);
   }
 }
 
@@ -515,7 +520,8 @@ MotionCommand Navigator::handleSpaceMove(const model::HandlePosition& target, co
   return c;
 }
 
-TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& qs) const {
+TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& qs,
+                                        const std::vector<model::HandlePosition>& handle_path) const {
   // The configurations below are the ones the maps say the move passes through. An online
   // identification can make the maps mispredict the bend (a knob read low bends the shaft
   // further than planned, and the twist that follows swings a longer radius): with it on, the
@@ -533,6 +539,18 @@ TipSensitivity Navigator::sensitivityAt(const std::vector<model::ShaftJoints>& q
   for (std::size_t k = 0; k < qs.size(); ++k) {
     samples.push_back(qs[k]);
     if (k + 1 < qs.size()) samples.push_back(model::ShaftJoints::fromVector(0.5 * (qs[k].asVector() + qs[k + 1].asVector())));
+  }
+  // The bends the maps predict at both ends of the move, beside the estimate's: the handle
+  // target is the maps' inverse applied to the maps' own state, so where the maps and the last
+  // estimate disagree on the bend, the shaft goes where the maps say (a near-straight shaft the
+  // estimate put at −3.6° and the knob map at +2.4°: the move the estimate planned to end at 3°
+  // ended at 9°, and its twist drove the tip at 24 mm/s, knob_k3 = 0.75, random seed 3, trial 98).
+  if (!qs.empty() && handle_path.size() == 2) {
+    HandleActuation maps = maps_;
+    for (const model::HandlePosition& h : handle_path) {
+      maps.update(h);
+      samples.push_back(maps.shaft());
+    }
   }
   double radius_mm = 0.0;  // the tip's largest distance from the shaft axis, |∂p/∂θ2|
   for (const auto& q : samples) {
@@ -682,6 +700,18 @@ std::optional<model::ShaftJoints> Navigator::estimateJoints(const Eigen::Vector3
 }
 
 void Navigator::identify(const model::ShaftJoints& q) {
+  if (knob_play_id_) {
+    knob_play_id_->addLook((model::kHalfPi - q.theta3_rad) / kDegToRad);
+    const double k3 = knob_play_id_->k3();
+    const double gap0 = knob_play_id_->minBacklashDeg();
+    const KnobParams& now = maps_.knob().params();
+    if (std::isfinite(k3) && (k3 != now.backlash_factor_k3 || gap0 != now.min_backlash_deg)) {
+      ActuationParams p{maps_.translation().params(), maps_.twist().params(), now};
+      p.knob.backlash_factor_k3 = k3;
+      p.knob.min_backlash_deg = gap0;
+      maps_.setParams(p);
+    }
+  }
   if (!params_.identify_online || !twist_id_ || !knob_id_) return;
   const auto& h = robot_state_.position;
   // θ2 is only observable when the tip is well off the shaft axis.
@@ -817,7 +847,7 @@ MotionCommand Navigator::stepAssisted(double now_s) {
   q_to.d1_mm += dq_cmd.x();
   q_to.theta2_rad += dq_cmd.y();
   q_to.theta3_rad += dq_cmd.z();
-  status_.sensitivity = sensitivityAt({*q, q_to});
+  status_.sensitivity = sensitivityAt({*q, q_to}, {from, to});
   move_delta_q_ = dq_cmd;
   return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
 }
@@ -923,7 +953,7 @@ MotionCommand Navigator::stepBaseline(double now_s) {
       q_to.d1_mm += dq_cmd.x();
       q_to.theta2_rad += dq_cmd.y();
       q_to.theta3_rad += dq_cmd.z();
-      status_.sensitivity = sensitivityAt({q_est_, q_to});
+      status_.sensitivity = sensitivityAt({q_est_, q_to}, {from, to});
       move_delta_q_ += dq_cmd;
       if (phase[0] < 0 && phase[1] < 0 && phase[2] < 0) {
         inner_active_ = false;
@@ -980,7 +1010,7 @@ MotionCommand Navigator::stepBaseline(double now_s) {
   q_to.d1_mm += dq_cmd.x();
   q_to.theta2_rad += dq_cmd.y();
   q_to.theta3_rad += dq_cmd.z();
-  status_.sensitivity = sensitivityAt({*q, q_to});
+  status_.sensitivity = sensitivityAt({*q, q_to}, {from, to});
   move_delta_q_ = dq_cmd;
   return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
 }
@@ -1224,7 +1254,7 @@ MotionCommand Navigator::cathnavMove(const model::ShaftJoints& q_a, const Eigen:
   const std::array<model::Axis, 3> order = retract ? std::array<model::Axis, 3>{model::Axis::Travel, model::Axis::Knob, model::Axis::Twist}
                                                    : std::array<model::Axis, 3>{model::Axis::Twist, model::Axis::Knob, model::Axis::Travel};
   const auto phase = axisPhases(from, to, AxisScheduling::Simultaneous, order);
-  status_.sensitivity = sensitivityAt({q_a, best_q});
+  status_.sensitivity = sensitivityAt({q_a, best_q}, {from, to});
   move_delta_q_ = dq;
   move_forward_ = true;
   return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
@@ -1272,7 +1302,7 @@ MotionCommand Navigator::recoveryMove(double now_s) {
   at_target.update(to);
   std::vector<model::ShaftJoints> path{maps_.shaft(), at_target.shaft()};
   if (estimate_valid_) path.push_back(q_est_);
-  status_.sensitivity = sensitivityAt(path);
+  status_.sensitivity = sensitivityAt(path, {from, to});
   status_.message = "stall: backing off and re-approaching";
   last_distance_mm_ = -1.0;
   move_delta_q_.setZero();

@@ -10,6 +10,7 @@
 #include "cathnav/model/calibration.hpp"
 #include "cathnav/sim/plant_params.hpp"
 #include "app_test_support.hpp"
+#include "sanitizer_scale.hpp"
 
 using namespace cathnav;
 
@@ -63,6 +64,23 @@ TEST(NavBench, NeitherControllerDrivesTheTipFasterThanTheTipSpeedLimit) {
   for (const auto& s : rep.summaries) EXPECT_GT(s.max_robot_tip_speed_mm_s, 1.0) << "no motion measured";
 }
 
+TEST(NavBench, WhereTheKnobMapAndTheEstimateDisagreeOnTheBendTheTipStaysWithinTheSpeedLimit) {
+  // The handle target is the maps' inverse applied to the maps' own state, so the shaft bends
+  // where the maps say even when the last estimate put it elsewhere; the speed bound samples
+  // both (Navigator::sensitivityAt). With the bends of the estimate alone, and the knob's play
+  // identified as shipped, trial 64 of random seed 7 drove the tip at 24.6 mm/s.
+  const config::AppConfig cfg = shippedConfig();
+  ASSERT_TRUE(cfg.controller.cathnav.identify_knob_play);
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Random;
+  o.seed = 7;
+  o.trials = test_scale::sampleCount(64);
+  o.controllers = {control::ControllerKind::CathNav};
+  const auto rep = app::runNavigationBenchmark(o, cfg, defaultPlant());
+  ASSERT_EQ(rep.trials.size(), static_cast<std::size_t>(o.trials));
+  for (const auto& t : rep.trials) EXPECT_LE(t.max_robot_tip_speed_mm_s, cfg.controller.max_tip_speed_mm_s) << "trial " << t.index;
+}
+
 TEST(NavBench, WithTheOnlineIdentificationTheTipStaysWithinTheSpeedLimitBarTheShaftsOwnSlips) {
   // The identified maps can mispredict the bend a move makes, and with it the radius a following
   // twist swings: the bound then ignores the configuration (Navigator::sensitivityAt). Before
@@ -71,6 +89,7 @@ TEST(NavBench, WithTheOnlineIdentificationTheTipStaysWithinTheSpeedLimitBarTheSh
   config::AppConfig cfg = shippedConfig();
   cfg.controller.cathnav.identify_online = true;
   cfg.controller.cathnav.knob_hysteresis = "reversal_lines";  // what the identification fits
+  cfg.controller.cathnav.identify_knob_play = false;           // the play model's k3 fit
   app::NavBenchOptions o;
   o.protocol = app::BenchProtocol::Random;
   o.seed = 2;

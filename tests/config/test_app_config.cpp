@@ -124,7 +124,11 @@ TEST(AppConfig, KnobHysteresisIsAKnownModelAndExcludesTheOnlineIdentification) {
   // the reversal lines it loads.
   const std::string identifying = std::regex_replace(text, std::regex("identify_online = false"), "identify_online = true");
   EXPECT_THAT(loadError(identifying), HasSubstr("'controller.cathnav.identify_online'"));
-  EXPECT_EQ(loadError(std::regex_replace(identifying, std::regex("knob_hysteresis = \"play\""), "knob_hysteresis = \"reversal_lines\"")), "<no error>");
+  const std::string lines = std::regex_replace(identifying, std::regex("knob_hysteresis = \"play\""), "knob_hysteresis = \"reversal_lines\"");
+  // The k3 identification of the play model (on in the shipped file) is refused with the reversal lines.
+  ASSERT_THAT(text, HasSubstr("identify_knob_play = true"));
+  EXPECT_THAT(loadError(lines), HasSubstr("'controller.cathnav.identify_knob_play'"));
+  EXPECT_EQ(loadError(std::regex_replace(lines, std::regex("identify_knob_play = true"), "identify_knob_play = false")), "<no error>");
   EXPECT_THAT(loadError(std::regex_replace(text, std::regex("knob_cam_ratio = 0.5"), "knob_cam_ratio = 12.0")),
               HasSubstr("'controller.cathnav.knob_cam_ratio'"));
   // In range, but with k3 = 0 the band would grow as fast as the knob: r_cam(1 − k3)/2 ≥ 1.

@@ -213,5 +213,119 @@ TEST(KnobIdentifier, WithoutDataItReportsItsInitialGuess) {
   EXPECT_NEAR(e.backlash_factor_k3, 0.9, 1e-12);
 }
 
+// ---------------------------------------------------------------------------------------------
+// KnobPlayIdentifier: k3 and the zero-bend gap of the play model from look-to-look changes.
+
+KnobParams playKnob(double k3, double gap0) {
+  KnobParams p{2.7, 10.0, k3};
+  p.hysteresis = KnobHysteresis::Play;
+  p.cam_ratio = 0.5;
+  p.min_backlash_deg = gap0;
+  return p;
+}
+
+struct PlayRun {
+  double k3;
+  double gap0;
+  int pairs;
+};
+
+// Point-to-point knob moves (3–20° strokes, reversing at random), one look after each: what the
+// navigator feeds the identifier. The look reads the plant's deflection plus noise and a fixed
+// offset (map and shaft never agree on the absolute bend); a fraction of looks is disturbed by
+// `outlier_deg` (a tip pressed on the wall bends the shaft).
+PlayRun identifyPlay(const KnobParams& truth, unsigned seed, double noise_deg, double outlier_fraction,
+                     double outlier_deg, int moves) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_deg);
+  DeflectionMap plant(truth, 14.0, MotionDirection::Positive);
+  KnobPlayIdentifier id(playKnob(0.85, 0.0), 14.0, MotionDirection::Positive);
+  double x = 14.0;
+  id.addLook(plant.deflectionDeg() + 4.0);
+  for (int k = 0; k < moves; ++k) {
+    double target;
+    do {
+      target = uniform(rng, -40.0, 40.0);
+    } while (std::abs(target - x) < 3.0 || std::abs(target - x) > 20.0);
+    x = target;
+    plant.update(x);
+    id.knobReached(x);
+    const double disturbed = uniform(rng, 0.0, 1.0) < outlier_fraction ? outlier_deg : 0.0;
+    id.addLook(plant.deflectionDeg() + 4.0 + noise(rng) + disturbed);
+  }
+  return {id.k3(), id.minBacklashDeg(), id.informativePairs()};
+}
+
+// The full play band at a bend of `engaged_deg` knob degrees, (2.24) with the zero-bend gap.
+double gapAt(double k3, double gap0, double engaged_deg) { return gap0 + 0.5 * (1.0 - k3) * engaged_deg; }
+
+// k3 and the zero-bend gap trade against each other along a ridge (over 20 noise seeds the
+// estimates spread over k3 0.675–0.85 for a truth of 0.75); the band they give together is
+// what the map uses, and that is what is checked: worst error over seeds 1–20 at 15° and 30°
+// of knob, 0.62° clean and 0.75° with the disturbed looks; tolerances about twice that.
+TEST(KnobPlayIdentifier, FindsTheInVivoPlayBandFromNoisyLooks_224) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const PlayRun r = identifyPlay(playKnob(0.75, 1.0), seed, 1.0, 0.0, 0.0, 80);
+    for (double u : {15.0, 30.0}) {
+      EXPECT_NEAR(gapAt(r.k3, r.gap0, u), gapAt(0.75, 1.0, u), 1.2) << "seed " << seed << ", knob " << u;
+    }
+    EXPECT_EQ(r.pairs, 80);
+  }
+  // The nominal (bench) band is 2.5° narrower at 30°: outside the tolerance, so the test tells
+  // an identifier that stays at its starting point from one that finds the truth.
+  EXPECT_GT(std::abs(gapAt(0.85, 0.0, 30.0) - gapAt(0.75, 1.0, 30.0)), 2.0 * 1.2);
+}
+
+TEST(KnobPlayIdentifier, ATautWireIsRecognised) {
+  const PlayRun r = identifyPlay(playKnob(1.0, 0.0), 4, 0.5, 0.0, 0.0, 60);
+  EXPECT_NEAR(r.k3, 1.0, 1e-9);
+  EXPECT_NEAR(r.gap0, 0.0, 1e-9);
+}
+
+TEST(KnobPlayIdentifier, LooksDisturbedByContactDoNotMoveTheEstimate) {
+  // One look in five reads 6° off (the L1 score charges an outlier its size, not its square).
+  for (unsigned seed : {5u, 6u}) {
+    const PlayRun r = identifyPlay(playKnob(0.7, 1.5), seed, 1.0, 0.2, 6.0, 120);
+    for (double u : {15.0, 30.0}) {
+      EXPECT_NEAR(gapAt(r.k3, r.gap0, u), gapAt(0.7, 1.5, u), 1.5) << "seed " << seed << ", knob " << u;
+    }
+  }
+}
+
+TEST(KnobPlayIdentifier, GivesNoEstimateBeforeEnoughInformativePairs) {
+  KnobPlayIdentifier id(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive);
+  DeflectionMap plant(playKnob(0.6, 1.0), 0.0, MotionDirection::Positive);
+  id.addLook(plant.deflectionDeg());
+  // Looks without knob motion in between tell the candidates nothing apart: not counted.
+  for (int k = 0; k < 30; ++k) id.addLook(plant.deflectionDeg() + 0.1 * k);
+  EXPECT_EQ(id.informativePairs(), 0);
+  EXPECT_TRUE(std::isnan(id.k3()));
+  double x = 0.0;
+  for (int k = 0; k < 11; ++k) {
+    x = (k % 2 == 0) ? 25.0 : 12.0;
+    plant.update(x);
+    id.knobReached(x);
+    id.addLook(plant.deflectionDeg());
+  }
+  EXPECT_EQ(id.informativePairs(), 11);
+  EXPECT_TRUE(std::isnan(id.k3()));  // min_pairs = 12
+  plant.update(30.0);
+  id.knobReached(30.0);
+  id.addLook(plant.deflectionDeg());
+  EXPECT_FALSE(std::isnan(id.k3()));
+}
+
+TEST(KnobPlayIdentifier, RejectsAGridOutsideTheFactorsRangeAndTheReversalLineModel) {
+  KnobPlayIdentifier::Params bad;
+  bad.k3_max = 1.2;
+  EXPECT_THROW(KnobPlayIdentifier(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive, bad), std::invalid_argument);
+  KnobPlayIdentifier::Params no_gap;
+  no_gap.min_backlash_deg.clear();
+  EXPECT_THROW(KnobPlayIdentifier(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive, no_gap), std::invalid_argument);
+  KnobParams lines = playKnob(0.85, 0.0);
+  lines.hysteresis = KnobHysteresis::ReversalLines;
+  EXPECT_THROW(KnobPlayIdentifier(lines, 0.0, MotionDirection::Positive), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace cathnav::control

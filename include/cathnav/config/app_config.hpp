@@ -92,6 +92,7 @@ struct ControllerConfig {
     std::string knob_hysteresis = "play";  ///< "play" or "reversal_lines" (control::KnobHysteresis)
     double knob_cam_ratio = 0.5;          ///< r_cam of (2.24) for the play model
     bool identify_online = false;        ///< RLS identification of the handle maps
+    bool identify_knob_play = false;     ///< k3 of the play knob model identified while navigating
     int stall_max_recoveries = 2;        ///< back-off + re-approach attempts
     double stall_backoff_mm = 5.0;       ///< travel pulled back per recovery
   } cathnav;

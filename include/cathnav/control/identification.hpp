@@ -17,6 +17,8 @@
 // Samples inside the play (after a reversal, before the shaft has moved by engagement_threshold)
 // and inside the knob dead zone lie on no line and are not used. θ2 must be fed unwrapped
 // (continuous, e.g. integrated (3.4)), θ3 on the continuous branch [−π/2, 3π/2].
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "cathnav/control/actuation.hpp"
@@ -122,6 +124,61 @@ class KnobIdentifier {
   double last_deflection_deg_ = 0.0;
   bool deflection_at_reversal_known_;
   bool moved_since_reversal_;
+};
+
+/// The knob's backlash factor k3 of (2.24) for the play model, by competing hypotheses: one
+/// replica DeflectionMap per candidate k3, all driven by the same knob positions the robot
+/// reached, each scored on how well it predicts the *change* of the measured deflection between
+/// consecutive looks (changes, so that an offset between map and shaft does not count; absolute
+/// errors, so that a look disturbed by contact or the beat costs no more than its size). The
+/// thesis leaves k3 to be "identified by least squares fitting" (§2.4.3); the play model is not
+/// linear in it, which is why the regression of KnobIdentifier does not apply.
+class KnobPlayIdentifier {
+ public:
+  struct Params {
+    double k3_min = 0.5;          ///< candidate grid [k3_min, k3_max], step k3_step
+    double k3_max = 1.0;
+    double k3_step = 0.025;
+    /// Candidate gaps at zero bend (knob degrees), each paired with every k3.
+    std::vector<double> min_backlash_deg{0.0, 0.5, 1.0, 1.5, 2.0};
+    int min_pairs = 12;           ///< informative look pairs before an estimate is given
+    double min_knob_change_deg = 1.0;  ///< knob travel between two looks that makes the pair informative
+  };
+  /// `nominal`: the play-model parameters (slope, dead zone, cam ratio, gap at zero bend) the
+  /// candidates share; initial knob angle and direction as the navigator's map started.
+  KnobPlayIdentifier(const KnobParams& nominal, double initial_knob_deg, MotionDirection initial_direction,
+                     Params params);
+  KnobPlayIdentifier(const KnobParams& nominal, double initial_knob_deg, MotionDirection initial_direction)
+      : KnobPlayIdentifier(nominal, initial_knob_deg, initial_direction, Params{}) {}
+  /// Every knob position the robot came to rest at, in order.
+  void knobReached(double knob_deg);
+  /// A measured deflection (degrees, signed on the map's branch) at the current knob position.
+  void addLook(double deflection_deg);
+  /// The best candidate once min_pairs informative pairs exist; NaN before.
+  double k3() const;
+  /// Its gap at zero bend (min_backlash_deg); NaN before.
+  double minBacklashDeg() const;
+  int informativePairs() const { return pairs_; }
+  /// Mean absolute prediction error (deg) of candidate i, for diagnostics.
+  double meanError(std::size_t i) const;
+  std::size_t candidates() const { return replicas_.size(); }
+  double candidateK3(std::size_t i) const { return k3_[i]; }
+  double candidateMinBacklashDeg(std::size_t i) const { return min_backlash_[i]; }
+
+ private:
+  Params params_;
+  std::size_t best() const;
+  std::vector<double> k3_;
+  std::vector<double> min_backlash_;
+  std::vector<DeflectionMap> replicas_;
+  std::vector<double> at_last_look_deg_;  ///< each replica's deflection at the previous look
+  std::vector<double> error_sum_deg_;
+  double knob_at_last_look_deg_ = 0.0;
+  double knob_travel_since_look_deg_ = 0.0;
+  double last_knob_deg_ = 0.0;
+  double last_look_deg_ = 0.0;
+  bool have_look_ = false;
+  int pairs_ = 0;
 };
 
 }  // namespace cathnav::control

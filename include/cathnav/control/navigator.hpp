@@ -76,6 +76,9 @@ struct NavigatorParams {
 
   ActuationParams actuation;           ///< nominal handle maps (initial guess for identification)
   bool identify_online = false;        ///< feed the RLS identifiers and use their estimates
+  /// Identify the knob's k3 for the play model while navigating (KnobPlayIdentifier); needs
+  /// actuation.knob.hysteresis = Play.
+  bool identify_knob_play = false;
   IdentificationParams identification;
 
   StallParams stall;
@@ -190,7 +193,10 @@ class Navigator {
                                 const std::array<double, 3>& speed) const;
   std::array<double, 3> syncedSpeeds(const model::HandlePosition& from, const model::HandlePosition& to,
                                      const std::array<int, 3>& phase) const;
-  TipSensitivity sensitivityAt(const std::vector<model::ShaftJoints>& qs) const;
+  /// `handle_path`: the handle positions the move starts and ends at; the configurations the
+  /// maps give there are sampled beside `qs`.
+  TipSensitivity sensitivityAt(const std::vector<model::ShaftJoints>& qs,
+                               const std::vector<model::HandlePosition>& handle_path) const;
   /// Start of the frames that describe the current situation (see the definition).
   double observationStart(double now_s, double heart_period_s) const;
   TipSensitivity conservativeSensitivity() const;
@@ -236,6 +242,7 @@ class Navigator {
   HandleActuation maps_;
   std::optional<LinearPlayIdentifier> twist_id_;
   std::optional<KnobIdentifier> knob_id_;
+  std::optional<KnobPlayIdentifier> knob_play_id_;
   bool maps_started_ = false;
 
   NavMode mode_ = NavMode::Motorized;

@@ -510,6 +510,29 @@ std::array<int, 3> Navigator::axisPhases(const model::HandlePosition& from, cons
   return scheduleAxes(robot_, from, to, scheduling, order, deadband);
 }
 
+MotionCommand Navigator::quickestMove(const model::HandlePosition& from, const model::HandlePosition& to,
+                                      const std::array<int, 3>& phase) const {
+  MotionCommand best = handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
+  // The knob (alone on its VXM unit) can run beside either of the other two axes. Beside the
+  // travel it shares that phase's tip-speed budget and slows the travel with it (the tip moves
+  // along the shaft and within the bending plane, nearly the same way); beside the twist it
+  // moves the tip across the twist's direction, where the two add as orthogonal vectors. Thesis
+  // seed 4, first move: 7 mm of pull-back at 11 mm/s beside a 1.4° knob change.
+  const int k = static_cast<int>(model::Axis::Knob);
+  const int tr = static_cast<int>(model::Axis::Travel);
+  const int tw = static_cast<int>(model::Axis::Twist);
+  if (phase[k] < 0 || phase[tr] < 0 || phase[tw] < 0 || phase[tr] == phase[tw]) return best;
+  std::array<int, 3> other = phase;
+  other[k] = phase[k] == phase[tr] ? phase[tw] : phase[tr];
+  const MotionCommand alt = handleSpaceMove(to, other, syncedSpeeds(from, to, other));
+  const TipSensitivity& sens = status_.sensitivity;
+  const MotionCommand best_clamped = clampCommand(best, limits_, sens);
+  const MotionCommand alt_clamped = clampCommand(alt, limits_, sens);
+  if (alt_clamped.kind != MotionCommand::Kind::Move || best_clamped.kind != MotionCommand::Kind::Move) return best;
+  if (expectedDuration(alt_clamped, from) < expectedDuration(best_clamped, from)) best = alt;
+  return best;
+}
+
 MotionCommand Navigator::handleSpaceMove(const model::HandlePosition& target, const std::array<int, 3>& phase,
                                          const std::array<double, 3>& speed) const {
   MotionCommand c;
@@ -1257,7 +1280,7 @@ MotionCommand Navigator::cathnavMove(const model::ShaftJoints& q_a, const Eigen:
   status_.sensitivity = sensitivityAt({q_a, best_q}, {from, to});
   move_delta_q_ = dq;
   move_forward_ = true;
-  return handleSpaceMove(to, phase, syncedSpeeds(from, to, phase));
+  return quickestMove(from, to, phase);
 }
 
 MotionCommand Navigator::probeMove() {

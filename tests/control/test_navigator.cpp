@@ -77,6 +77,28 @@ TEST(Navigator, CathNavReachesAReferenceTargetAndHolds) {
   EXPECT_EQ(lab.moves().size(), moves);
 }
 
+TEST(Navigator, CathNavRunsASmallKnobChangeBesideTheTwistRatherThanBesideThePullBack) {
+  // Pull back, turn, and bend a little more: travel and twist share the master VXM and run one
+  // after the other; the knob can join either. Beside the pull-back it takes a share of that
+  // phase's tip-speed budget (both move the tip within the bending plane), beside the twist it
+  // moves the tip across the twist's direction and costs almost nothing.
+  FakeCathLab lab;
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  warmUp(lab, nav);
+  lab.setReferenceTracker(reachableTarget(lab, -6.0, 60 * kDegToRad, -2 * kDegToRad));
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return !lab.moves().empty(); }, 5.0)) << nav.status().message;
+  const auto& m = lab.moves().front();
+  const int tr = static_cast<int>(model::Axis::Travel), tw = static_cast<int>(model::Axis::Twist),
+            kn = static_cast<int>(model::Axis::Knob);
+  ASSERT_GE(m.phase[tr], 0);
+  ASSERT_GE(m.phase[tw], 0);
+  ASSERT_GE(m.phase[kn], 0) << "the move changes the bend";
+  EXPECT_LT(m.phase[tr], m.phase[tw]) << "pull back before turning";
+  EXPECT_EQ(m.phase[kn], m.phase[tw]);
+}
+
 TEST(Navigator, WhenTheModelIsShorterThanTheCatheter_CathNavStillArrivesWithoutDithering) {
   // The true bending section is 2 mm longer than the model's (the benchmark plant's is 1.5 mm
   // longer): the fit (3.8)/(3.9) leaves a residual of about 2 mm along the shaft. The set points

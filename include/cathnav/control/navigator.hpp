@@ -189,6 +189,10 @@ class Navigator {
   /// scheduleAxes with a dead band of one motor step per axis.
   std::array<int, 3> axisPhases(const model::HandlePosition& from, const model::HandlePosition& to,
                                 AxisScheduling scheduling, const std::array<model::Axis, 3>& order) const;
+  /// The move from `from` to `to` in `phase`, or the same move with the knob in the other phase
+  /// of a two-phase move if that ends sooner under the tip-speed bound status_.sensitivity.
+  MotionCommand quickestMove(const model::HandlePosition& from, const model::HandlePosition& to,
+                             const std::array<int, 3>& phase) const;
   MotionCommand handleSpaceMove(const model::HandlePosition& target, const std::array<int, 3>& phase,
                                 const std::array<double, 3>& speed) const;
   std::array<double, 3> syncedSpeeds(const model::HandlePosition& from, const model::HandlePosition& to,

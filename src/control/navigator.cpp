@@ -52,6 +52,12 @@ constexpr double kStictionBoost = 1.6;
 constexpr double kHeldProgressRatio = 0.5;
 // Fine corrections planned shorter than this are noise and play, not a test of the wall.
 constexpr double kMinJudgedFineMm = 0.3;
+// How long a measured heart period stands in while the tracker shows none (a few breaths: the
+// rate varies by a few per cent over that, sinus arrhythmia).
+constexpr double kPeriodMemory_s = 20.0;
+// … and how often it is looked for when no decision asks (10 frames; one search is ≈ 40k
+// multiply-adds over the 5-s span).
+constexpr double kPeriodCheckInterval_s = 0.25;
 // A step between consecutive frames (25 ms) that heart motion cannot make: the coil was moved.
 constexpr double kReferenceJumpMm = 4.0;
 
@@ -254,6 +260,12 @@ MotionCommand Navigator::step(const TrackerFrame& frame, const RobotState& robot
       baseline_has_ref_ = true;
     }
     baseline_last_sample_s_ = s.t_s;
+  }
+  // The heart period is measured between tasks too (idle, undo, holding), so that a task's first
+  // decisions, taken while the reference coil's placement is still in the search span, have it.
+  if (params_.kind == ControllerKind::CathNav && now_s - period_checked_at_s_ >= kPeriodCheckInterval_s) {
+    period_checked_at_s_ = now_s;
+    heartPeriod(now_s);
   }
   onRobot(robot, now_s);
 
@@ -619,9 +631,19 @@ TipSensitivity Navigator::conservativeSensitivity() const {
   return s;
 }
 
-double Navigator::heartPeriod(double now_s) const {
-  const double prior = 60.0 / params_.heart_rate_bpm;
-  return std::clamp(observer_.cardiacPeriod(now_s, prior), 0.3, 2.0);
+double Navigator::heartPeriod(double now_s) {
+  // The autocorrelation finds no clear peak while its span holds a step of the reference coil
+  // (placed on a new landmark one heart cycle before the command), and the configured rate is
+  // only a prior: at 90 bpm against 80 configured, 3 of every 13 decisions of thesis seed 4 read
+  // 0.75 s instead of 0.66 s, each look 0.09 s too long and not a whole cycle. The heart does
+  // not change its rate that fast: the last period it was measured at stands in.
+  const double measured = observer_.cardiacPeriod(now_s, std::numeric_limits<double>::quiet_NaN());
+  if (std::isfinite(measured)) {
+    measured_period_s_ = std::clamp(measured, 0.3, 2.0);
+    measured_period_at_s_ = now_s;
+  }
+  if (measured_period_s_ > 0.0 && now_s - measured_period_at_s_ <= kPeriodMemory_s) return measured_period_s_;
+  return std::clamp(60.0 / params_.heart_rate_bpm, 0.3, 2.0);
 }
 
 bool Navigator::targetMean(const WindowMean& m, Eigen::Vector3d& target_F) const {

@@ -145,6 +145,11 @@ class FakeCathLab {
   void setTrueCatheter(const model::CatheterParams& c) { cat_ = c; }
   /// Places the reference coil at a tracker point / at the tip position for joints q.
   void setReferenceTracker(const Eigen::Vector3d& p) { reference_tracker_ = p; }
+  /// The reference coil beats about its position: amplitude·sin(2π·rate/60·t) along x.
+  void setReferenceBeat(double amplitude_mm, double rate_bpm) {
+    reference_beat_mm_ = amplitude_mm;
+    reference_beat_bpm_ = rate_bpm;
+  }
   /// The reference coil's orientation (its z is the coil axis; identity by default).
   void setReferenceOrientation(const Eigen::Quaterniond& q) { reference_orientation_ = q; }
   Eigen::Vector3d trackerPointFor(const model::ShaftJoints& q) const {
@@ -203,7 +208,8 @@ class FakeCathLab {
     s2.pose.orientation = Eigen::Quaterniond(R);
     auto& s3 = f.coil(control::TrackedCoil::Reference);
     s3.valid = reference_valid_;
-    s3.pose.position_mm = reference_tracker_;
+    s3.pose.position_mm =
+        reference_tracker_ + Eigen::Vector3d::UnitX() * reference_beat_mm_ * std::sin(2.0 * kPi * reference_beat_bpm_ / 60.0 * t_);
     s3.pose.orientation = reference_orientation_;
     return f;
   }
@@ -308,6 +314,8 @@ class FakeCathLab {
   double d1_offset_ = 127.0;  // d1 = 0 at travel 127 (translation slope 1, intercept 0)
   Eigen::Isometry3d T_tracker_base_ = Eigen::Isometry3d::Identity();
   Eigen::Vector3d reference_tracker_ = Eigen::Vector3d::Zero();
+  double reference_beat_mm_ = 0.0;
+  double reference_beat_bpm_ = 60.0;
   Eigen::Quaterniond reference_orientation_ = Eigen::Quaterniond::Identity();
   bool reference_valid_ = true;
   bool frozen_ = false;

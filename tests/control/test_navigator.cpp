@@ -77,6 +77,23 @@ TEST(Navigator, CathNavReachesAReferenceTargetAndHolds) {
   EXPECT_EQ(lab.moves().size(), moves);
 }
 
+TEST(Navigator, CathNavKeepsTheHeartPeriodItMeasuredWhileTheNewlyPlacedCoilHidesIt) {
+  // The coil beats at 90 bpm, the config's prior is 80 bpm. Placed on the target, it makes a
+  // step the period search cannot see past for a few seconds; the first decisions of the task
+  // come in that time and must still look over one measured period, not the prior's.
+  FakeCathLab lab;
+  Navigator nav = makeNavigator(ControllerKind::CathNav, lab);
+  ASSERT_DOUBLE_EQ(navtest::navParams(ControllerKind::CathNav).heart_rate_bpm, 80.0);
+  lab.setReferenceBeat(1.5, 90.0);
+  runUntil(lab, nav, [] { return false; }, 6.0);  // idle: nothing asks for the period but the navigator
+  lab.setReferenceTracker(reachableTarget(lab, 8.0, 40 * kDegToRad, -25 * kDegToRad));
+  runUntil(lab, nav, [] { return false; }, 0.7);
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return !lab.moves().empty(); }, 5.0)) << nav.status().message;
+  EXPECT_NEAR(nav.status().heart_period_s, 60.0 / 90.0, 0.02);
+}
+
 TEST(Navigator, CathNavRunsASmallKnobChangeBesideTheTwistRatherThanBesideThePullBack) {
   // Pull back, turn, and bend a little more: travel and twist share the master VXM and run one
   // after the other; the knob can join either. Beside the pull-back it takes a share of that

@@ -218,7 +218,9 @@ class Navigator {
   void holdAutomatic(double now_s);
 
   // Helpers of the automatic controllers.
-  double heartPeriod(double now_s) const;
+  /// The heart period the tracker shows now, or the last one it showed (for up to
+  /// kPeriodMemory_s), or the configured rate's.
+  double heartPeriod(double now_s);
   bool targetMean(const WindowMean& m, Eigen::Vector3d& target_F) const;
   /// The time `cmd` needs from `from` at its programmed speeds (phases in sequence).
   double expectedDuration(const MotionCommand& cmd, const model::HandlePosition& from) const;
@@ -248,6 +250,9 @@ class Navigator {
   std::optional<KnobIdentifier> knob_id_;
   std::optional<KnobPlayIdentifier> knob_play_id_;
   bool maps_started_ = false;
+  double measured_period_s_ = 0.0;      ///< last heart period the autocorrelation found (0: none)
+  double measured_period_at_s_ = -1e300;
+  double period_checked_at_s_ = -1e300;
 
   NavMode mode_ = NavMode::Motorized;
   NavTask task_ = NavTask::None;

@@ -52,12 +52,14 @@ constexpr double kStictionBoost = 1.6;
 constexpr double kHeldProgressRatio = 0.5;
 // Fine corrections planned shorter than this are noise and play, not a test of the wall.
 constexpr double kMinJudgedFineMm = 0.3;
-// How long a measured heart period stands in while the tracker shows none (a few breaths: the
-// rate varies by a few per cent over that, sinus arrhythmia).
-constexpr double kPeriodMemory_s = 20.0;
-// … and how often it is looked for when no decision asks (10 frames; one search is ≈ 40k
-// multiply-adds over the 5-s span).
+// The heart period: searched for every kPeriodCheckInterval_s (10 frames; one search is ≈ 40k
+// multiply-adds over the 5-s span), and the median of the last kPeriodSamples searches that
+// found one, none older than kPeriodMemory_s, is the period in force: a wrong peak now and then
+// does not pass, a changed rate does after ≈ 1 s (sinus arrhythmia moves it a few per cent
+// over a breath).
 constexpr double kPeriodCheckInterval_s = 0.25;
+constexpr std::size_t kPeriodSamples = 9;
+constexpr double kPeriodMemory_s = 20.0;
 // A step between consecutive frames (25 ms) that heart motion cannot make: the coil was moved.
 constexpr double kReferenceJumpMm = 4.0;
 
@@ -261,11 +263,12 @@ MotionCommand Navigator::step(const TrackerFrame& frame, const RobotState& robot
     }
     baseline_last_sample_s_ = s.t_s;
   }
-  // The heart period is measured between tasks too (idle, undo, holding), so that a task's first
-  // decisions, taken while the reference coil's placement is still in the search span, have it.
-  if (params_.kind == ControllerKind::CathNav && now_s - period_checked_at_s_ >= kPeriodCheckInterval_s) {
+  // The heart period is measured in every state (idle, undo, holding too), so that a task's
+  // first decisions, taken while the reference coil's placement is still in the search span,
+  // have it.
+  if (now_s - period_checked_at_s_ >= kPeriodCheckInterval_s) {
     period_checked_at_s_ = now_s;
-    heartPeriod(now_s);
+    measureHeartPeriod(now_s);
   }
   onRobot(robot, now_s);
 
@@ -631,19 +634,29 @@ TipSensitivity Navigator::conservativeSensitivity() const {
   return s;
 }
 
-double Navigator::heartPeriod(double now_s) {
-  // The autocorrelation finds no clear peak while its span holds a step of the reference coil
-  // (placed on a new landmark one heart cycle before the command), and the configured rate is
-  // only a prior: at 90 bpm against 80 configured, 3 of every 13 decisions of thesis seed 4 read
-  // 0.75 s instead of 0.66 s, each look 0.09 s too long and not a whole cycle. The heart does
-  // not change its rate that fast: the last period it was measured at stands in.
-  const double measured = observer_.cardiacPeriod(now_s, std::numeric_limits<double>::quiet_NaN());
-  if (std::isfinite(measured)) {
-    measured_period_s_ = std::clamp(measured, 0.3, 2.0);
-    measured_period_at_s_ = now_s;
+void Navigator::measureHeartPeriod(double now_s) {
+  const double found = observer_.cardiacPeriod(now_s, std::numeric_limits<double>::quiet_NaN());
+  if (std::isfinite(found)) measured_periods_.emplace_back(now_s, std::clamp(found, 0.3, 2.0));
+  while (!measured_periods_.empty() &&
+         (measured_periods_.size() > kPeriodSamples || measured_periods_.front().first < now_s - kPeriodMemory_s)) {
+    measured_periods_.pop_front();
   }
-  if (measured_period_s_ > 0.0 && now_s - measured_period_at_s_ <= kPeriodMemory_s) return measured_period_s_;
-  return std::clamp(60.0 / params_.heart_rate_bpm, 0.3, 2.0);
+}
+
+double Navigator::heartPeriod(double now_s) const {
+  // The search finds no clear peak while its 5-s span holds the reference coil's step onto a
+  // new landmark (placed one heart cycle before the command), and now and then it takes a
+  // wrong one (2.0 s, the end of its range, on thesis seed 4); the configured rate is only a
+  // prior (80 bpm against the plant's 90). A task's first decisions read the prior's 0.75 s
+  // instead of 0.66 s, and the wrong peak made one look 2 s long. The median of the recent
+  // searches stands in for both: the heart does not change its rate that fast.
+  std::vector<double> recent;
+  for (const auto& [t, period] : measured_periods_) {
+    if (t >= now_s - kPeriodMemory_s && t <= now_s) recent.push_back(period);
+  }
+  if (recent.empty()) return std::clamp(60.0 / params_.heart_rate_bpm, 0.3, 2.0);
+  std::nth_element(recent.begin(), recent.begin() + static_cast<std::ptrdiff_t>(recent.size() / 2), recent.end());
+  return recent[recent.size() / 2];
 }
 
 bool Navigator::targetMean(const WindowMean& m, Eigen::Vector3d& target_F) const {

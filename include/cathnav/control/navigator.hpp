@@ -24,6 +24,7 @@
 //     tissue, bounded stall recovery.
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -218,9 +219,11 @@ class Navigator {
   void holdAutomatic(double now_s);
 
   // Helpers of the automatic controllers.
-  /// The heart period the tracker shows now, or the last one it showed (for up to
-  /// kPeriodMemory_s), or the configured rate's.
-  double heartPeriod(double now_s);
+  /// The median of the heart periods measured over the last seconds (measureHeartPeriod), or
+  /// the configured rate's when none was.
+  double heartPeriod(double now_s) const;
+  /// One search of the tracker history for the heart period; a found one joins the recent ones.
+  void measureHeartPeriod(double now_s);
   bool targetMean(const WindowMean& m, Eigen::Vector3d& target_F) const;
   /// The time `cmd` needs from `from` at its programmed speeds (phases in sequence).
   double expectedDuration(const MotionCommand& cmd, const model::HandlePosition& from) const;
@@ -250,8 +253,7 @@ class Navigator {
   std::optional<KnobIdentifier> knob_id_;
   std::optional<KnobPlayIdentifier> knob_play_id_;
   bool maps_started_ = false;
-  double measured_period_s_ = 0.0;      ///< last heart period the autocorrelation found (0: none)
-  double measured_period_at_s_ = -1e300;
+  std::deque<std::pair<double, double>> measured_periods_;  ///< (time, period) the searches found
   double period_checked_at_s_ = -1e300;
 
   NavMode mode_ = NavMode::Motorized;

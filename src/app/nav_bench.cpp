@@ -465,7 +465,8 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
       }
       os << " vmax=" << lab.maxRobotTipSpeed_mm_s() << " k2=" << nav.actuationMaps().twist().params().slope << " a=" << nav.actuationMaps().knob().params().slope
          << " k3=" << nav.actuationMaps().knob().params().backlash_factor_k3
-         << " gap0=" << nav.actuationMaps().knob().params().min_backlash_deg << " T=" << nav.status().heart_period_s;
+         << " gap0=" << nav.actuationMaps().knob().params().min_backlash_deg << " T=" << nav.status().heart_period_s
+         << " L=" << nav.catheterModel().bending_length_mm;
       if (!nav.status().message.empty()) os << " [" << nav.status().message << "]";
       ctx.options.trace(os.str());
     }

@@ -154,6 +154,7 @@ AppConfig appConfigFromToml(TomlReader& r) {
     throw ConfigError(r.fileName() + ": key 'controller.cathnav.identify_knob_play': identifies the play knob model's k3; "
                       "set knob_hysteresis = \"play\" to use it");
   }
+  kc.identify_bending_length = r.boolean("controller.cathnav.identify_bending_length");
   kc.stall_max_recoveries = static_cast<int>(r.integer("controller.cathnav.stall_max_recoveries", 0, 10));
   kc.stall_backoff_mm = r.number("controller.cathnav.stall_backoff_mm", 0, 50);
 

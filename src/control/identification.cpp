@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cathnav/common/numbers.hpp"
+#include "cathnav/model/kinematics.hpp"
 #include "param_checks.hpp"
 
 namespace cathnav::control {
@@ -204,6 +205,34 @@ KnobParams KnobIdentifier::estimate() const {
   out.backlash_factor_k3 = std::clamp(1.0 - p(1) / out.slope, 0.0, 1.0);
   out.dead_zone_deg = std::max(p(2) / out.slope, 0.0);
   return out;
+}
+
+// ---- BendingLengthIdentifier -------------------------------------------------------------------
+
+BendingLengthIdentifier::BendingLengthIdentifier(double nominal_length_mm, Params params)
+    : nominal_mm_(nominal_length_mm), params_(params) {
+  if (!(std::isfinite(nominal_length_mm) && nominal_length_mm > 0.0)) {
+    throw std::invalid_argument("BendingLengthIdentifier: the nominal length must be > 0");
+  }
+  if (params_.window < 1 || params_.min_samples < 1 || params_.min_samples > params_.window ||
+      !(params_.max_change > 0.0 && params_.max_change < 1.0)) {
+    throw std::invalid_argument("BendingLengthIdentifier: 1 ≤ min_samples ≤ window and 0 < max_change < 1 required");
+  }
+}
+
+void BendingLengthIdentifier::addLook(double chord_mm, double theta3_rad) {
+  if (!std::isfinite(chord_mm) || !(chord_mm > 0.0) || !std::isfinite(theta3_rad)) return;
+  const double unit_chord = model::chordLength(1.0, theta3_rad);  // sinc of the deflection
+  if (!(unit_chord > 0.2)) return;  // past ≈ 150° of deflection the chord says little
+  samples_.push_back(chord_mm / unit_chord);
+  while (samples_.size() > params_.window) samples_.pop_front();
+}
+
+double BendingLengthIdentifier::lengthMm() const {
+  if (samples_.size() < params_.min_samples) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> v(samples_.begin(), samples_.end());
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return std::clamp(v[v.size() / 2], nominal_mm_ * (1.0 - params_.max_change), nominal_mm_ * (1.0 + params_.max_change));
 }
 
 // ---- KnobPlayIdentifier ------------------------------------------------------------------------

@@ -376,6 +376,7 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
       knob_id_.emplace(params_.identification, params_.actuation.knob, robot.position.knob_deg, dir);
     }
     if (params_.identify_knob_play) knob_play_id_.emplace(params_.actuation.knob, robot.position.knob_deg, dir);
+    if (params_.identify_bending_length && params_.kind == ControllerKind::CathNav) length_id_.emplace(catheter_.bending_length_mm);
     maps_started_ = true;
   }
   have_robot_ = true;
@@ -1180,6 +1181,13 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   const auto q = estimateJoints(tip, false, m.tip_F - m.o4_F);
   if (!q) return MotionCommand::none();
   identify(*q);
+  if (length_id_ && (!tissue || d_final > params_.coarse_zone_mm)) {
+    // Only looks away from a wall target: in contact the wall bends the section and its chord
+    // is not the free shaft's. F's origin is O1, so |o4_F| is the chord.
+    length_id_->addLook(m.o4_F.norm(), q->theta3_rad);
+    const double L = length_id_->lengthMm();
+    if (std::isfinite(L)) catheter_.bending_length_mm = L;
+  }
   if (!plane_known_ && probes_ < kMaxProbes && std::abs(model::kHalfPi - q->theta3_rad) < params_.straight_shaft_deg * kDegToRad) {
     return probeMove();
   }

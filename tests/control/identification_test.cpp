@@ -4,11 +4,13 @@
 #include "cathnav/control/identification.hpp"
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "cathnav/model/kinematics.hpp"
 #include "control/control_test_support.hpp"
 
 namespace cathnav::control {
@@ -325,6 +327,44 @@ TEST(KnobPlayIdentifier, RejectsAGridOutsideTheFactorsRangeAndTheReversalLineMod
   KnobParams lines = playKnob(0.85, 0.0);
   lines.hysteresis = KnobHysteresis::ReversalLines;
   EXPECT_THROW(KnobPlayIdentifier(lines, 0.0, MotionDirection::Positive), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// BendingLengthIdentifier: L from the chord |O1O4| = L·sinc(φ) of (2.2).
+
+TEST(BendingLengthIdentifier, FindsTheLengthFromChordsAtAnyBend_22) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> chord_noise(0.0, 0.3), angle_noise(0.0, 1.0 * kDeg);
+  BendingLengthIdentifier id(50.0);
+  for (int k = 0; k < 25; ++k) {
+    const double theta3 = kPi / 2.0 - uniform(rng, -40.0, 40.0) * kDeg;  // deflection ±80°
+    const double chord = model::chordLength(51.5, theta3) + chord_noise(rng);
+    id.addLook(chord, theta3 + angle_noise(rng));
+    if (k < 4) {
+      EXPECT_TRUE(std::isnan(id.lengthMm())) << "estimate after " << k + 1 << " looks";
+    }
+  }
+  EXPECT_NEAR(id.lengthMm(), 51.5, 0.3);
+}
+
+TEST(BendingLengthIdentifier, LooksBentByTheWallDoNotMoveTheMedian) {
+  BendingLengthIdentifier id(50.0);
+  // Two looks in five read the chord 4 mm short (a section pressed on the wall).
+  for (int k = 0; k < 25; ++k) id.addLook(model::chordLength(51.0, kPi / 2.0 - 0.3) - (k % 5 < 2 ? 4.0 : 0.0), kPi / 2.0 - 0.3);
+  EXPECT_NEAR(id.lengthMm(), 51.0, 1e-9);
+}
+
+TEST(BendingLengthIdentifier, StaysWithinItsBoundAndRejectsBadInput) {
+  BendingLengthIdentifier id(50.0);
+  for (int k = 0; k < 10; ++k) id.addLook(80.0, kPi / 2.0);  // a chord no 50-mm section has
+  EXPECT_NEAR(id.lengthMm(), 55.0, 1e-9);                    // nominal + 10 %
+  BendingLengthIdentifier empty(50.0);
+  empty.addLook(std::numeric_limits<double>::quiet_NaN(), kPi / 2.0);
+  empty.addLook(-3.0, kPi / 2.0);
+  empty.addLook(50.0, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(empty.samples(), 0u);
+  EXPECT_THROW(BendingLengthIdentifier(0.0), std::invalid_argument);
+  EXPECT_THROW(BendingLengthIdentifier(50.0, {5, 6, 0.1}), std::invalid_argument);
 }
 
 }  // namespace

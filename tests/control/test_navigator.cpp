@@ -136,6 +136,33 @@ TEST(Navigator, WhenTheModelIsShorterThanTheCatheter_CathNavStillArrivesWithoutD
   EXPECT_EQ(lab.violations(), 0);
 }
 
+TEST(Navigator, CathNavIdentifiesTheBendingLengthFromTheChordItMeasures) {
+  // The same catheter 2 mm longer than the model: with the identification on, the model the
+  // navigator solves with takes the true length from the chord |O1O4| of its looks (five are
+  // needed, one or two per task here), and every task still ends on target.
+  FakeCathLab lab;
+  lab.setTrueCatheter({52.0, 5.0, 1.17});
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.identify_bending_length = true;
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  ASSERT_DOUBLE_EQ(nav.catheterModel().bending_length_mm, FakeCathLab::catheter().bending_length_mm);
+  warmUp(lab, nav);
+  nav.setMode(NavMode::Automatic);
+  for (const Eigen::Vector3d& step : {Eigen::Vector3d(-6.0, 0.44, -0.26), Eigen::Vector3d(4.0, -0.6, 0.1),
+                                      Eigen::Vector3d(3.0, 0.5, -0.15), Eigen::Vector3d(-4.0, -0.4, 0.2),
+                                      Eigen::Vector3d(5.0, 0.3, -0.1)}) {
+    const Eigen::Vector3d target = reachableTarget(lab, step.x(), step.y(), step.z());
+    lab.setReferenceTracker(target);
+    nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, false});
+    ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0)) << nav.status().message;
+    EXPECT_LT((lab.tipTracker() - target).norm(), 0.8 + 1e-6);
+    nav.finish();
+    runUntil(lab, nav, [&] { return nav.state() == NavState::Idle; }, 1.0);
+  }
+  EXPECT_NEAR(nav.catheterModel().bending_length_mm, 52.0, 0.3);
+  EXPECT_EQ(lab.violations(), 0);
+}
+
 /// Largest |twist| a move commanded, from the start of navigation until Holding (or 40 s).
 double largestTwistCommanded(double straight_shaft_deg, bool* arrived) {
   // The true knob dead zone is 1° wider than the model's: knob angles just past the model's leave

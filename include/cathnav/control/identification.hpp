@@ -17,6 +17,7 @@
 // Samples inside the play (after a reversal, before the shaft has moved by engagement_threshold)
 // and inside the knob dead zone lie on no line and are not used. θ2 must be fed unwrapped
 // (continuous, e.g. integrated (3.4)), θ3 on the continuous branch [−π/2, 3π/2].
+#include <deque>
 #include <vector>
 
 #include <Eigen/Core>
@@ -124,6 +125,33 @@ class KnobIdentifier {
   double last_deflection_deg_ = 0.0;
   bool deflection_at_reversal_known_;
   bool moved_since_reversal_;
+};
+
+/// The bending section's length L from the chord the coils measure: |O1O4| is the chord of the
+/// bend, L·sinc(φ) with φ the deflection (2.2), so each look gives L = |O1O4| / sinc(φ). On a
+/// nearly straight shaft the chord is L itself and the deflection's uncertainty does not count;
+/// at 60° of deflection a 2° error moves the estimate by 0.1 %. The estimate is the median of
+/// the last `window` samples (a look taken in contact, where the wall bends the section, is an
+/// outlier), bounded to ±`max_change` of the nominal length.
+class BendingLengthIdentifier {
+ public:
+  struct Params {
+    std::size_t window = 25;
+    std::size_t min_samples = 5;
+    double max_change = 0.1;  ///< relative to the nominal length
+  };
+  BendingLengthIdentifier(double nominal_length_mm, Params params);
+  explicit BendingLengthIdentifier(double nominal_length_mm) : BendingLengthIdentifier(nominal_length_mm, Params{}) {}
+  /// |O1O4| (mm) and θ3 (rad) of one look; non-finite or non-positive input is ignored.
+  void addLook(double chord_mm, double theta3_rad);
+  /// The estimate once min_samples looks exist; NaN before.
+  double lengthMm() const;
+  std::size_t samples() const { return samples_.size(); }
+
+ private:
+  double nominal_mm_;
+  Params params_;
+  std::deque<double> samples_;
 };
 
 /// The knob's backlash factor k3 of (2.24) for the play model, by competing hypotheses: one

@@ -80,6 +80,9 @@ struct NavigatorParams {
   /// Identify the knob's k3 for the play model while navigating (KnobPlayIdentifier); needs
   /// actuation.knob.hysteresis = Play.
   bool identify_knob_play = false;
+  /// Identify the bending section's length L from the chord |O1O4| while navigating
+  /// (BendingLengthIdentifier; cathnav).
+  bool identify_bending_length = false;
   IdentificationParams identification;
 
   StallParams stall;
@@ -178,6 +181,8 @@ class Navigator {
   const ShaftObserver& observer() const { return observer_; }
   const UndoJournal& journal() const { return journal_; }
   const HandleActuation& actuationMaps() const { return maps_; }
+  /// The catheter model in use (its L identified while navigating when identify_bending_length).
+  const model::CatheterParams& catheterModel() const { return catheter_; }
 
  private:
   // Shell.
@@ -252,6 +257,7 @@ class Navigator {
   std::optional<LinearPlayIdentifier> twist_id_;
   std::optional<KnobIdentifier> knob_id_;
   std::optional<KnobPlayIdentifier> knob_play_id_;
+  std::optional<BendingLengthIdentifier> length_id_;
   bool maps_started_ = false;
   std::deque<std::pair<double, double>> measured_periods_;  ///< (time, period) the searches found
   double period_checked_at_s_ = -1e300;

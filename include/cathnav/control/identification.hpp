@@ -128,9 +128,9 @@ class KnobIdentifier {
 };
 
 /// The bending section's length L from the chord the coils measure: |O1O4| is the chord of the
-/// bend, L·sinc(φ) with φ the deflection (2.2), so each look gives L = |O1O4| / sinc(φ). On a
-/// nearly straight shaft the chord is L itself and the deflection's uncertainty does not count;
-/// at 60° of deflection a 2° error moves the estimate by 0.1 %. The estimate is the median of
+/// bend, L·sinc(φ) with φ = π/2 − θ3 (2.2), so each look gives L = |O1O4| / sinc(φ). On a
+/// nearly straight shaft the chord is L itself and the uncertainty of φ does not count; at
+/// φ = 30° a 2° error in it moves the estimate by 0.6 %, at 60° by 1.3 %. The estimate is the median of
 /// the last `window` samples (a look taken in contact, where the wall bends the section, is an
 /// outlier), bounded to ±`max_change` of the nominal length.
 class BendingLengthIdentifier {

@@ -384,13 +384,16 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
   if (outstanding() && robot.completed_command_id >= last_issued_id_ && !robot.busy) {
     last_completed_id_ = last_issued_id_;
     move_done_s_ = now_s;
-    maps_.update(robot.position);
-    if (knob_play_id_) knob_play_id_->knobReached(robot.position.knob_deg);
+    advanceMaps(robot.position);
     if (!move_is_undo_ && journal_.marked()) journal_.record(move_from_, robot.position, move_phase_);
   } else if (!outstanding() && !robot.busy) {
-    maps_.update(robot.position);  // moves made outside the navigator (a hand on the jog buttons)
-    if (knob_play_id_) knob_play_id_->knobReached(robot.position.knob_deg);
+    advanceMaps(robot.position);  // moves made outside the navigator (a hand on the jog buttons)
   }
+}
+
+void Navigator::advanceMaps(const model::HandlePosition& reached) {
+  maps_.update(reached);
+  if (knob_play_id_) knob_play_id_->knobReached(reached.knob_deg);  // its replicas follow the same knob
 }
 
 void Navigator::engage(NavTask task, double now_s) {
@@ -1368,7 +1371,7 @@ MotionCommand Navigator::recoveryMove(double now_s) {
   at_target.update(to);
   std::vector<model::ShaftJoints> path{maps_.shaft(), at_target.shaft()};
   if (estimate_valid_) path.push_back(q_est_);
-  status_.sensitivity = sensitivityAt(path, {from, to});
+  status_.sensitivity = sensitivityAt(path, {});  // the maps' ends are in `path` already
   status_.message = "stall: backing off and re-approaching";
   last_distance_mm_ = -1.0;
   move_delta_q_.setZero();

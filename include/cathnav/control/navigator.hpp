@@ -197,14 +197,16 @@ class Navigator {
                                 AxisScheduling scheduling, const std::array<model::Axis, 3>& order) const;
   /// The move from `from` to `to` in `phase`, or the same move with the knob in the other phase
   /// of a two-phase move if that ends sooner under the tip-speed bound status_.sensitivity.
+  /// The handle maps (and the knob-play candidates) advanced to a position the robot reached.
+  void advanceMaps(const model::HandlePosition& reached);
   MotionCommand quickestMove(const model::HandlePosition& from, const model::HandlePosition& to,
                              const std::array<int, 3>& phase) const;
   MotionCommand handleSpaceMove(const model::HandlePosition& target, const std::array<int, 3>& phase,
                                 const std::array<double, 3>& speed) const;
   std::array<double, 3> syncedSpeeds(const model::HandlePosition& from, const model::HandlePosition& to,
                                      const std::array<int, 3>& phase) const;
-  /// `handle_path`: the handle positions the move starts and ends at; the configurations the
-  /// maps give there are sampled beside `qs`.
+  /// `handle_path`: the handle positions the move starts and ends at (or empty); the
+  /// configurations the maps give there are sampled beside `qs`.
   TipSensitivity sensitivityAt(const std::vector<model::ShaftJoints>& qs,
                                const std::vector<model::HandlePosition>& handle_path) const;
   /// Start of the frames that describe the current situation (see the definition).

@@ -467,6 +467,10 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
          << " k3=" << nav.actuationMaps().knob().params().backlash_factor_k3
          << " gap0=" << nav.actuationMaps().knob().params().min_backlash_deg << " T=" << nav.status().heart_period_s
          << " L=" << nav.catheterModel().bending_length_mm;
+      if (std::isfinite(nav.status().contact_band_low_mm)) {
+        os << " band " << nav.status().contact_band_low_mm << ".." << nav.status().contact_band_high_mm << " touch "
+           << nav.status().contact_level_mm;
+      }
       if (!nav.status().message.empty()) os << " [" << nav.status().message << "]";
       ctx.options.trace(os.str());
     }
@@ -545,7 +549,13 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
       // Hold for one full heart cycle: the filtered distance must stay below the threshold.
       bool ok = true, ok_tracker = true;
       const double t_hold_end = t + heart_T;
+      r.held_push_min_mm = std::numeric_limits<double>::infinity();
+      r.held_push_max_mm = 0.0;
       while (t < t_hold_end - 1e-9) {
+        const sim::PlantTruth held = lab.plant().truth();
+        const double push = held.in_contact ? held.wall_push_mm : 0.0;
+        r.held_push_min_mm = std::min(r.held_push_min_mm, push);
+        r.held_push_max_mm = std::max(r.held_push_max_mm, push);
         ok = ok && truth_avg.value() <= ctx.options.success_threshold_mm;
         ok_tracker = ok_tracker && tracker_avg.value() <= ctx.options.success_threshold_mm;
         cycle();
@@ -601,7 +611,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
 NavControllerSummary summarize(control::ControllerKind kind, const std::vector<NavTrial>& trials) {
   NavControllerSummary s;
   s.controller = kind;
-  std::vector<double> fin, dur, ini, fin_t, ini_t, ratio, offset, motion;
+  std::vector<double> fin, dur, ini, fin_t, ini_t, ratio, offset, motion, wall_push;
   for (const auto& r : trials) {
     if (r.controller != kind) continue;
     ++s.trials;
@@ -616,10 +626,16 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
     motion.push_back(r.motion_floor_mm);
     s.limit_violations += r.limit_violations;
     s.max_wall_push_mm = std::max(s.max_wall_push_mm, r.max_wall_push_mm);
+    if (r.on_wall) {
+      ++s.wall_trials;
+      s.wall_trials_over_2mm += r.max_wall_push_mm > 2.0;
+      wall_push.push_back(r.max_wall_push_mm);
+    }
     s.max_robot_tip_speed_mm_s = std::max(s.max_robot_tip_speed_mm_s, r.max_robot_tip_speed_mm_s);
     if (std::isfinite(r.lower_bound_s) && r.lower_bound_s > 0.0) ratio.push_back(r.duration_s / r.lower_bound_s);
   }
   s.final_distance_mm = figuresOf(fin);
+  s.wall_push_median_mm = wall_push.empty() ? 0.0 : figuresOf(wall_push).median;
   s.duration_s = figuresOf(dur);
   s.initial_distance_mm = figuresOf(ini);
   s.final_distance_tracker_mm = figuresOf(fin_t);

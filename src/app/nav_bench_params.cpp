@@ -85,6 +85,12 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
   p.precontact_mm = k.cathnav.precontact_mm;
   p.stage_tolerance_mm = k.cathnav.stage_tolerance_mm;
   p.contact_tolerance_mm = k.cathnav.contact_tolerance_mm;
+  p.touch_by_band = !baseline && k.cathnav.touch_by_band;
+  p.touch_band_mm = k.cathnav.touch_band_mm;
+  p.touch_margin_mm = k.cathnav.touch_margin_mm;
+  p.touch_push_cap_mm = k.cathnav.touch_push_cap_mm;
+  p.touch_side_tolerance_mm = k.cathnav.touch_side_tolerance_mm;
+  p.touch_lift_mm = k.cathnav.touch_lift_mm;
   p.coarse_zone_mm = k.cathnav.coarse_zone_mm;
   p.coarse_settle_s = k.cathnav.coarse_settle_s;
   p.fine_task_gain = k.cathnav.fine_task_gain;

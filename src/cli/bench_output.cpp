@@ -50,7 +50,7 @@ void printTrialLine(std::ostream& os, const app::NavTrial& r) {
      << num(r.final_distance_mm) << " mm (tracker " << std::setw(5) << num(r.final_distance_tracker_mm) << "; offset "
      << num(r.final_offset_mm) << ", motion " << num(r.motion_floor_mm) << ")  "
      << std::setw(6) << num(r.duration_s, 1) << " s  bound " << num(r.lower_bound_s, 2) << " s  push "
-     << num(r.max_wall_push_mm) << " mm  tip " << num(r.max_robot_tip_speed_mm_s, 1) << " mm/s  moves " << r.moves << "  "
+     << num(r.max_wall_push_mm) << " mm (held beat " << num(r.held_push_min_mm) << "-" << num(r.held_push_max_mm) << ")  tip " << num(r.max_robot_tip_speed_mm_s, 1) << " mm/s  moves " << r.moves << "  "
      << (r.success ? "success" : "FAIL") << '\n';
 }
 
@@ -84,6 +84,10 @@ void printNavigationReport(std::ostream& os, const app::NavBenchReport& rep) {
        << num(s.duration_s.median) << "  p95 " << num(s.duration_s.p95) << "\n";
     os << "  limit violations " << s.limit_violations << ", max wall push " << num(s.max_wall_push_mm)
        << " mm, duration / lower bound (median) " << num(s.duration_over_bound_median, 1) << "\n";
+    if (s.wall_trials > 0) {
+      os << "  wall push of the " << s.wall_trials << " wall targets: median " << num(s.wall_push_median_mm) << " mm, over 2 mm on "
+         << s.wall_trials_over_2mm << "\n";
+    }
     os << "  fastest robot-driven tip motion " << num(s.max_robot_tip_speed_mm_s) << " mm/s (over "
        << num(app::VirtualCathLab::kTipSpeedWindow_s * 1000.0, 0) << " ms, the plant's shape; limit "
        << num(rep.max_tip_speed_mm_s, 0) << " mm/s)\n";

@@ -43,6 +43,9 @@ std::string navigationJson(const app::NavBenchReport& rep) {
     writeFigures(j, "motion_floor_mm", s.motion_floor_mm);
     j.field("limit_violations", s.limit_violations);
     j.field("max_wall_push_mm", s.max_wall_push_mm);
+    j.field("wall_push_median_mm", s.wall_push_median_mm);
+    j.field("wall_trials", s.wall_trials);
+    j.field("wall_trials_over_2mm", s.wall_trials_over_2mm);
     j.field("max_robot_tip_speed_mm_s", s.max_robot_tip_speed_mm_s);
     j.endObject();
   }

@@ -132,6 +132,12 @@ AppConfig appConfigFromToml(TomlReader& r) {
   if (kc.contact_tolerance_mm < kc.arrival_tolerance_mm) {
     throw ConfigError(r.fileName() + ": key 'controller.cathnav.contact_tolerance_mm': must be ≥ arrival_tolerance_mm");
   }
+  kc.touch_by_band = r.boolean("controller.cathnav.touch_by_band");
+  kc.touch_band_mm = r.number("controller.cathnav.touch_band_mm", 0.05, 10);
+  kc.touch_margin_mm = r.number("controller.cathnav.touch_margin_mm", 0, 5);
+  kc.touch_push_cap_mm = r.number("controller.cathnav.touch_push_cap_mm", 0, 10);
+  kc.touch_side_tolerance_mm = r.number("controller.cathnav.touch_side_tolerance_mm", 0.05, 20);
+  kc.touch_lift_mm = r.number("controller.cathnav.touch_lift_mm", 0, 5);
   kc.coarse_zone_mm = r.number("controller.cathnav.coarse_zone_mm", 0.1, 100);
   kc.coarse_settle_s = r.number("controller.cathnav.coarse_settle_s", 0.025, 5);
   kc.fine_task_gain = r.number("controller.cathnav.fine_task_gain", 0.05, 1);

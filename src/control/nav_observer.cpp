@@ -125,6 +125,37 @@ WindowMean ShaftObserver::mean(double t_from_s, double t_to_s) const {
   return m;
 }
 
+ShaftObserver::RelativeBand ShaftObserver::relativeBand(double t_from_s, double t_to_s, const Eigen::Vector3d& direction,
+                                                        int smooth_frames, double quantile) const {
+  std::vector<double> r;
+  for (const BaseFrameSample& s : history_) {
+    if (s.t_s < t_from_s || s.t_s > t_to_s || !s.has_reference) continue;
+    r.push_back((s.tip_F - s.reference_F).dot(direction));
+  }
+  RelativeBand band;
+  const int n = static_cast<int>(r.size());
+  const int w = std::max(1, smooth_frames);
+  if (n < w) return band;
+  std::vector<double> smooth;
+  smooth.reserve(static_cast<std::size_t>(n - w + 1));
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    sum += r[static_cast<std::size_t>(i)];
+    if (i >= w) sum -= r[static_cast<std::size_t>(i - w)];
+    if (i >= w - 1) smooth.push_back(sum / w);
+  }
+  std::sort(smooth.begin(), smooth.end());
+  const double qn = std::clamp(quantile, 0.0, 0.5);
+  const auto at = [&](double q) {
+    const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(smooth.size() - 1)));
+    return smooth[k];
+  };
+  band.samples = static_cast<int>(smooth.size());
+  band.low_mm = at(qn);
+  band.high_mm = at(1.0 - qn);
+  return band;
+}
+
 double ShaftObserver::referenceSteadySince(double t_from_s, double t_to_s, double jump_mm) const {
   const BaseFrameSample* later = nullptr;  // the next newer sample with a reference
   for (auto it = history_.rbegin(); it != history_.rend(); ++it) {

@@ -141,6 +141,11 @@ void validate(const NavigatorParams& p) {
   need(pos(p.stage_tolerance_mm), "stage_tolerance_mm", "must be > 0");
   need(pos(p.contact_tolerance_mm) && p.contact_tolerance_mm >= p.arrival_tolerance_mm, "contact_tolerance_mm",
        "must be ≥ arrival_tolerance_mm");
+  need(pos(p.touch_band_mm), "touch_band_mm", "must be > 0");
+  need(std::isfinite(p.touch_margin_mm) && p.touch_margin_mm >= 0.0, "touch_margin_mm", "must be ≥ 0");
+  need(pos(p.touch_push_cap_mm), "touch_push_cap_mm", "must be > 0");
+  need(std::isfinite(p.touch_lift_mm) && p.touch_lift_mm >= 0.0, "touch_lift_mm", "must be ≥ 0");
+  need(pos(p.touch_side_tolerance_mm), "touch_side_tolerance_mm", "must be > 0");
   need(pos(p.coarse_settle_s), "coarse_settle_s", "must be > 0");
   need(pos(p.fine_task_gain) && p.fine_task_gain <= 1.0, "fine_task_gain", "must be in (0, 1]");
   need(p.max_fine_moves >= 1, "max_fine_moves", "must be ≥ 1");
@@ -414,6 +419,7 @@ void Navigator::engage(NavTask task, double now_s) {
   progress_poses_.clear();
   approach_dir_F_.setZero();
   approach_stage_ = 0;
+  free_band_mm_ = kNaN;
   fine_moves_ = 0;
   last_fine_expected_mm_ = 0.0;
   probes_ = 0;
@@ -1120,6 +1126,16 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   status_.tip_F = tip;
   status_.goal_F = goal;
   status_.distance_mm = d_final;
+  status_.contact_band_low_mm = status_.contact_band_high_mm = status_.contact_level_mm = kNaN;
+  if (tissue && full && auto_goal_.source == TargetSource::ReferenceSensor && approach_dir_F_.norm() > 0.5) {
+    const Eigen::Vector3d n = approach_dir_F_.normalized();
+    const ShaftObserver::RelativeBand band = observer_.relativeBand(now_s - T, now_s, n, 5, 0.1);
+    if (band.samples >= 10) {
+      status_.contact_band_low_mm = band.low_mm;
+      status_.contact_band_high_mm = band.high_mm;
+      status_.contact_level_mm = (final_goal - target).dot(n);
+    }
+  }
 
   StallVerdict verdict = StallVerdict::Progressing;
   bool no_progress = false;
@@ -1138,7 +1154,48 @@ MotionCommand Navigator::stepCathNav(double now_s) {
     last_distance_mm_ = d;
     return MotionCommand::none();
   };
-  if (full && d_final <= params_.arrival_tolerance_mm) return arrive(nullptr);
+  const bool by_band = tissue && params_.touch_by_band && std::isfinite(status_.contact_band_low_mm);
+  bool touch_move = false;  // its depth comes from the band: not under-relaxed below
+  if (by_band) {
+    // Touching by the beat. The band [lo, hi] is where the tip went against the coil along the
+    // wall normal n over the last beat; lvl is where on that axis the tip touches. The free
+    // tip's band moves with the handle; the wall cuts it off at lvl.
+    const Eigen::Vector3d n = approach_dir_F_.normalized();
+    const double lo = status_.contact_band_low_mm, hi = status_.contact_band_high_mm, lvl = status_.contact_level_mm;
+    const double width = hi - lo;
+    const double tol = 0.5 * params_.touch_band_mm;
+    // On the wall at the top of the beat: the band reaches the touch level and is cut short
+    // there (narrower than the beat seen clear of the wall, or narrow outright).
+    const bool clipped = width <= params_.touch_band_mm || (std::isfinite(free_band_mm_) && width <= free_band_mm_ - tol);
+    const bool on_wall = hi >= lvl - tol && clipped;
+    if (!on_wall) free_band_mm_ = width;
+    const Eigen::Vector3d e = final_goal - tip;
+    const Eigen::Vector3d e_t = e - e.dot(n) * n;
+    const double side_tolerance =
+        fine_moves_ >= params_.max_fine_moves ? params_.contact_tolerance_mm : params_.touch_side_tolerance_mm;
+    if (on_wall && e_t.norm() <= side_tolerance) return arrive("touching the target");
+    if (on_wall) {
+      // Beside the target on the wall: slide along it, lifted off a little so the shaft is not
+      // pressed harder while the tip is dragged.
+      goal = tip + e_t - params_.touch_lift_mm * n;
+    } else if (e_t.norm() <= params_.stage_tolerance_mm && lvl - hi <= 2.0 * params_.precontact_mm) {
+      // Lined up (sideways, and in front of the wall, not across the chamber): in until the
+      // lowest point of the beat reaches the touch level plus the margin, so the tip stays on
+      // the wall the whole beat and no deeper than that needs, or until the highest point
+      // reaches the cap, whichever is less. The heart swings the push by the beat's width, so
+      // where that width exceeds the cap the tip touches for part of the beat only.
+      goal = tip + e_t + std::min(lvl - lo + params_.touch_margin_mm, lvl + params_.touch_push_cap_mm - hi) * n;
+      touch_move = true;
+    } else {
+      // Off to the side: line up with the whole beat precontact_mm clear of the wall.
+      goal = tip + e_t + (lvl - params_.precontact_mm - hi) * n;
+    }
+    d = (goal - tip).norm();
+    status_.goal_F = goal;
+    verdict = StallVerdict::Progressing;
+    no_progress = false;
+  }
+  if (full && !by_band && d_final <= params_.arrival_tolerance_mm) return arrive(nullptr);
   // Fine corrections are bounded: after max_fine_moves of them a tip within the contact
   // tolerance is taken as arrived (the remaining error is play and tracker noise, not distance).
   // In free space nothing holds the tip short of the goal, so only half of the relaxation applies.
@@ -1147,7 +1204,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   if (full && fine_moves_ >= params_.max_fine_moves && d_final <= relaxed) {
     return arrive("arrived within the relaxed tolerance");
   }
-  if (tissue && full && no_progress) {
+  if (tissue && full && no_progress && !by_band) {
     // The tip stopped following: it touches the wall. Close to the target that is arrival;
     // beside it, lift off and line up again in free space.
     if (d_final <= params_.contact_tolerance_mm) return arrive("touching the target");
@@ -1164,7 +1221,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
       d = (goal - tip).norm();
     }
   }
-  if (tissue && approach_stage_ == 0 && full && d <= params_.stage_tolerance_mm) {
+  if (tissue && !by_band && approach_stage_ == 0 && full && d <= params_.stage_tolerance_mm) {
     // Lined up in front of the target: the final approach starts from this same measurement.
     approach_stage_ = 1;
     goal = final_goal;
@@ -1213,7 +1270,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   if (tissue && approach_stage_ == 1) max_move = std::min(max_move, params_.precontact_mm + params_.contact_tolerance_mm);
   // Close to the goal the corrections are under-relaxed (K_T < 1 of fig 3.14): the tip then
   // approaches from one side and the axes do not reverse, so their backlash does not matter.
-  const double gain = d <= params_.coarse_zone_mm ? params_.fine_task_gain : 1.0;
+  const double gain = d <= params_.coarse_zone_mm && !touch_move ? params_.fine_task_gain : 1.0;
   if (d <= params_.coarse_zone_mm) ++fine_moves_;
   Eigen::Vector3d step = (goal - tip) * std::min(gain, max_move / std::max(d, 1e-9));
   if (held && approach_dir_F_.norm() > 0.5) {

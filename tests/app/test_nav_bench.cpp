@@ -101,6 +101,40 @@ TEST(NavBench, WithTheOnlineIdentificationTheTipStaysWithinTheSpeedLimitBarTheSh
   EXPECT_LE(rep.summaries[0].max_robot_tip_speed_mm_s, 1.05 * cfg.controller.max_tip_speed_mm_s);
 }
 
+TEST(NavBench, TouchingByTheBeatPushesTheWallLessThanApproachingTheCoilDirectly) {
+  // The thesis protocol's three landmarks, 15 wall targets. Approaching the coil directly lands
+  // the tip in contact as deep as the model's error puts it (3–5 mm at the tricuspid annulus);
+  // touching by the beat stops short and goes in by what the beat's band asks for, capped.
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Thesis;
+  o.seed = 1;
+  o.controllers = {control::ControllerKind::CathNav};
+  config::AppConfig by_band = shippedConfig();
+  ASSERT_TRUE(by_band.controller.cathnav.touch_by_band) << "the shipped configuration touches by the beat";
+  config::AppConfig direct = by_band;
+  direct.controller.cathnav.touch_by_band = false;
+  direct.controller.cathnav.precontact_mm = 0.0;
+  direct.controller.cathnav.stage_tolerance_mm = 1.2;
+  const auto a = app::runNavigationBenchmark(o, by_band, defaultPlant());
+  const auto b = app::runNavigationBenchmark(o, direct, defaultPlant());
+  ASSERT_EQ(a.summaries.size(), 1u);
+  ASSERT_EQ(b.summaries.size(), 1u);
+  const auto& band = a.summaries[0];
+  const auto& coil = b.summaries[0];
+  EXPECT_EQ(band.wall_trials, 15);
+  EXPECT_GE(band.successes, 14);
+  EXPECT_LE(band.final_distance_mm.median, 1.0);
+  EXPECT_LT(band.wall_push_median_mm, 0.8 * coil.wall_push_median_mm);
+  EXPECT_LT(band.wall_trials_over_2mm, coil.wall_trials_over_2mm);
+  EXPECT_LT(band.max_wall_push_mm, coil.max_wall_push_mm);
+  for (const auto& t : a.trials) {
+    if (t.outcome != "arrived") continue;
+    // The held beat's range is measured, and the trial's max covers it.
+    EXPECT_LE(t.held_push_min_mm, t.held_push_max_mm) << t.index;
+    EXPECT_LE(t.held_push_max_mm, t.max_wall_push_mm + 1e-12) << t.index;
+  }
+}
+
 TEST(NavBench, TheSameSeedGivesTheSameFigures) {
   app::NavBenchOptions o;
   o.protocol = app::BenchProtocol::Random;

@@ -145,11 +145,25 @@ class FakeCathLab {
   void setTrueCatheter(const model::CatheterParams& c) { cat_ = c; }
   /// Places the reference coil at a tracker point / at the tip position for joints q.
   void setReferenceTracker(const Eigen::Vector3d& p) { reference_tracker_ = p; }
-  /// The reference coil beats about its position: amplitude·sin(2π·rate/60·t) along x.
-  void setReferenceBeat(double amplitude_mm, double rate_bpm) {
+  /// The reference coil beats about its position: amplitude·sin(2π·rate/60·t) along `axis`
+  /// (x unless given).
+  void setReferenceBeat(double amplitude_mm, double rate_bpm, const Eigen::Vector3d& axis = Eigen::Vector3d::UnitX()) {
     reference_beat_mm_ = amplitude_mm;
     reference_beat_bpm_ = rate_bpm;
+    reference_beat_axis_ = axis.normalized();
   }
+  /// A flat wall the reference coil lies on, moving with its beat: the tip's centre stays
+  /// `standoff_mm` in front of the coil's along the wall's outward normal `normal` (tracker
+  /// frame). The shaft keeps its shape, shifted back by the part the wall does not let through
+  /// (no friction); wallPush() is the most that part ever was (the plant's push proxy).
+  void setWall(const Eigen::Vector3d& normal, double standoff_mm) {
+    wall_ = true;
+    wall_normal_ = normal.normalized();
+    wall_standoff_mm_ = standoff_mm;
+  }
+  double wallPush() const { return wall_push_max_; }
+  /// The push now (0 off the wall).
+  double wallPushNow() const { return std::max(0.0, wallPenetration()); }
   /// The reference coil's orientation (its z is the coil axis; identity by default).
   void setReferenceOrientation(const Eigen::Quaterniond& q) { reference_orientation_ = q; }
   Eigen::Vector3d trackerPointFor(const model::ShaftJoints& q) const {
@@ -171,7 +185,10 @@ class FakeCathLab {
 
   Eigen::Vector3d tipTracker() const {
     if (frozen_) return frozen_tip_;
-    return T_tracker_base_ * (model::tipPosition(cat_, joints()) + push_base_mm_);
+    return T_tracker_base_ * (model::tipPosition(cat_, joints()) + push_base_mm_) - wallPushNow() * wall_normal_;
+  }
+  Eigen::Vector3d referenceAt(double t) const {
+    return reference_tracker_ + reference_beat_axis_ * reference_beat_mm_ * std::sin(2.0 * kPi * reference_beat_bpm_ / 60.0 * t);
   }
 
   control::TrackerFrame frame() const {
@@ -198,6 +215,11 @@ class FakeCathLab {
     }
     o4 += T_tracker_base_.linear() * push_base_mm_;
     o6 += T_tracker_base_.linear() * push_base_mm_;
+    if (!frozen_) {
+      const double held = wallPushNow();
+      o4 -= held * wall_normal_;
+      o6 -= held * wall_normal_;
+    }
     const Eigen::Vector3d z = (o6 - o4).normalized();
     Eigen::Vector3d x = z.unitOrthogonal();
     Eigen::Matrix3d R;
@@ -208,8 +230,7 @@ class FakeCathLab {
     s2.pose.orientation = Eigen::Quaterniond(R);
     auto& s3 = f.coil(control::TrackedCoil::Reference);
     s3.valid = reference_valid_;
-    s3.pose.position_mm =
-        reference_tracker_ + Eigen::Vector3d::UnitX() * reference_beat_mm_ * std::sin(2.0 * kPi * reference_beat_bpm_ / 60.0 * t_);
+    s3.pose.position_mm = referenceAt(t_);
     s3.pose.orientation = reference_orientation_;
     return f;
   }
@@ -269,6 +290,7 @@ class FakeCathLab {
   /// Advances time by dt; the catheter follows the handle continuously through the phases.
   void advance(double dt) {
     t_ += dt;
+    wall_push_max_ = std::max(wall_push_max_, wallPushNow());
     if (delivering_) {
       ++frame_no_;
       last_delivered_t_ = t_;
@@ -290,6 +312,12 @@ class FakeCathLab {
   control::HaltKind lastHalt() const { return last_halt_; }
 
  private:
+  /// How far the free tip's centre is past where the wall lets it be (negative: in front).
+  double wallPenetration() const {
+    if (!wall_) return -1.0;
+    const Eigen::Vector3d free_tip = T_tracker_base_ * (model::tipPosition(cat_, joints()) + push_base_mm_);
+    return (free_tip - referenceAt(t_)).dot(wall_normal_) + wall_standoff_mm_;
+  }
   model::HandlePosition positionAt(double t) const {
     model::HandlePosition h = move_start_;
     double phase_t0 = move_t0_;
@@ -316,6 +344,11 @@ class FakeCathLab {
   Eigen::Vector3d reference_tracker_ = Eigen::Vector3d::Zero();
   double reference_beat_mm_ = 0.0;
   double reference_beat_bpm_ = 60.0;
+  Eigen::Vector3d reference_beat_axis_ = Eigen::Vector3d::UnitX();
+  bool wall_ = false;
+  Eigen::Vector3d wall_normal_ = Eigen::Vector3d::UnitX();
+  double wall_standoff_mm_ = 0.0;
+  double wall_push_max_ = 0.0;
   Eigen::Quaterniond reference_orientation_ = Eigen::Quaterniond::Identity();
   bool reference_valid_ = true;
   bool frozen_ = false;

@@ -181,6 +181,56 @@ TEST(ShaftObserver, TheReferenceIsSteadySinceItsLastStepBeyondTheJumpSize) {
   EXPECT_NEAR(obs.referenceSteadySince(0.0, 0.4, 4.0), 0.0, 1e-12) << "the step lies after the window";
 }
 
+TEST(ShaftObserver, TheRelativeBandSpansTheBeatOfTheTipAgainstTheCoilWithoutTheFrameNoise) {
+  ShaftObserver obs(navtest::FakeCathLab::calibration());
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.25);
+  // The shaft rests; the coil beats 1 mm either way along x at 90 bpm, with 0.25 mm of noise
+  // per frame. The tip's motion against the coil is then minus the coil's.
+  const Eigen::Vector3d tip = obs.ingest(frameAt(0.0, 0.0, 0.5, Eigen::Vector3d::Zero())) ? obs.latest()->tip_F
+                                                                                          : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d c0(tip.x() + 3.0, tip.y(), tip.z());
+  for (int k = 1; k <= 160; ++k) {
+    const double t = 0.025 * k;
+    const Eigen::Vector3d ref = c0 + Eigen::Vector3d(std::sin(2 * M_PI * 1.5 * t) + noise(rng), noise(rng), noise(rng));
+    obs.ingest(frameAt(t, 0.0, 0.5, ref));
+  }
+  const Eigen::Vector3d x = Eigen::Vector3d::UnitX();
+  const auto band = obs.relativeBand(4.0 - 2.0 / 1.5, 4.0, x, 5, 0.1);  // two beats
+  ASSERT_GT(band.samples, 40);
+  // The 10 % and 90 % points of a sine of amplitude 1 lie at ±sin(0.4π) = ±0.95; the 5-frame
+  // average (125 ms) keeps 94 % of a 1.5-Hz beat and takes the noise down to 0.11 mm.
+  EXPECT_NEAR(band.low_mm, -3.0 - 0.95 * 0.94, 0.15);
+  EXPECT_NEAR(band.high_mm, -3.0 + 0.95 * 0.94, 0.15);
+  // Single frames would widen it by their noise.
+  const auto raw = obs.relativeBand(4.0 - 2.0 / 1.5, 4.0, x, 1, 0.1);
+  EXPECT_GT(raw.high_mm - raw.low_mm, band.high_mm - band.low_mm + 0.15);
+  // Across the beat's axis the band is the noise alone.
+  const auto across = obs.relativeBand(4.0 - 2.0 / 1.5, 4.0, Eigen::Vector3d::UnitY(), 5, 0.1);
+  EXPECT_LT(across.high_mm - across.low_mm, 0.4);
+  // Too few samples for the average: an empty band.
+  EXPECT_EQ(obs.relativeBand(3.99, 4.0, x, 5, 0.1).samples, 0);
+}
+
+TEST(ShaftObserver, ATipHeldAgainstTheWallNarrowsTheBandToWhereItTouches) {
+  ShaftObserver obs(navtest::FakeCathLab::calibration());
+  ASSERT_TRUE(obs.ingest(frameAt(0.0, 0.0, 0.5, Eigen::Vector3d::Zero())));
+  const Eigen::Vector3d tip = obs.latest()->tip_F;
+  // The coil beats 1.3 mm either way along x; the tip is held against the wall the coil lies on
+  // for the part of the beat the wall comes within 0.8 mm of it (its touch level): then it
+  // moves with the coil, otherwise it stays where the shaft puts it.
+  for (int k = 1; k <= 160; ++k) {
+    const double t = 0.025 * k;
+    const double coil_x = tip.x() + 1.0 + 1.3 * std::sin(2 * M_PI * 1.5 * t);
+    const double held = std::min(tip.x() - coil_x, -0.8);  // tip − coil, cut off at the touch level
+    obs.ingest(frameAt(t, 0.0, 0.5, Eigen::Vector3d(tip.x() - held, tip.y(), tip.z())));
+  }
+  const auto band = obs.relativeBand(4.0 - 2.0 / 1.5, 4.0, Eigen::Vector3d::UnitX(), 5, 0.1);
+  ASSERT_GT(band.samples, 40);
+  EXPECT_NEAR(band.high_mm, -0.8, 0.05) << "the top of the band is the touch level";
+  EXPECT_NEAR(band.low_mm, -1.0 - 1.3 * 0.95 * 0.94, 0.2) << "the bottom is the free tip's";
+}
+
 TEST(ShaftObserver, HeartPeriodFromAReferenceCoilBeatingAt90Bpm) {
   ShaftObserver obs(navtest::FakeCathLab::calibration());
   std::mt19937 rng(3);

@@ -349,6 +349,77 @@ TEST(Navigator, CathNavNeverJudgesArrivalFromFramesTakenBeforeTheGoal) {
   EXPECT_FALSE(lab.moves().empty()) << "arrived without moving, 3 mm from the target";
 }
 
+namespace {
+
+struct BeatTouch {
+  bool arrived = false;
+  double held_push_mm = 0.0;        ///< the most push over the beat held after arrival
+  double held_contact_share = 0.0;  ///< share of that beat's frames with the tip on the wall
+  std::string message;
+};
+
+// A wall target whose wall beats along its normal by ±amplitude_mm at 80 bpm; the tip starts
+// about 12 mm in front of it and approaches end-on. The model is exact here, so the held beat
+// shows where the touching logic put the tip (on the way the axes' phases can swing the tip
+// past the end of a move: the push during moves is not what these tests are about).
+BeatTouch touchABeatingWall(double amplitude_mm, bool by_band) {
+  FakeCathLab lab;
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.touch_by_band = by_band;
+  p.precontact_mm = 2.0;
+  p.stage_tolerance_mm = 2.5;
+  p.touch_margin_mm = 0.3;
+  p.touch_push_cap_mm = 1.7;
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  const Eigen::Vector3d target = reachableTarget(lab, 6.0, 30 * kDegToRad, -20 * kDegToRad);
+  const Eigen::Vector3d n = (target - lab.tipTracker()).normalized();
+  lab.setReferenceTracker(target);
+  lab.setReferenceOrientation(Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n.unitOrthogonal()));
+  lab.setReferenceBeat(amplitude_mm, 80.0, n);
+  lab.setWall(n, p.reference_standoff_mm);
+  warmUp(lab, nav);
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::ReferenceSensor, {}, true});
+  BeatTouch r;
+  r.arrived = runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0);
+  r.message = nav.status().message;
+  int frames = 0, touching = 0;
+  runUntil(lab, nav, [&] {
+    ++frames;
+    touching += lab.wallPushNow() > 0.0;
+    r.held_push_mm = std::max(r.held_push_mm, lab.wallPushNow());
+    return frames >= 30;  // 0.75 s: one beat at 80 bpm
+  }, 2.0);
+  r.held_contact_share = static_cast<double>(touching) / std::max(1, frames);
+  return r;
+}
+
+}  // namespace
+
+TEST(Navigator, CathNavTouchingByTheBeatStaysOnAGentlyBeatingWallAllBeatWithLittlePush) {
+  // ±0.4 mm: the beat's band fits under the cap, so the tip goes in until the lowest point of
+  // the beat touches (plus the 0.3 mm margin) and stays on the wall the whole beat.
+  const BeatTouch r = touchABeatingWall(0.4, true);
+  ASSERT_TRUE(r.arrived) << r.message;
+  EXPECT_EQ(r.held_contact_share, 1.0);
+  EXPECT_LT(r.held_push_mm, 0.3 + 0.8 + 0.2) << "margin + the beat's swing (+ what the 10/90 % band leaves out)";
+}
+
+TEST(Navigator, CathNavTouchingByTheBeatCapsThePushOnAStronglyBeatingWall) {
+  // ±1.3 mm: staying on the wall all beat would take 2.6 mm of push at the beat's top. The cap
+  // (1.7 mm) wins: the tip touches for part of the beat only. Approaching the coil directly
+  // puts the beat's mean on the touch level instead, and touches less of the beat.
+  const BeatTouch band = touchABeatingWall(1.3, true);
+  ASSERT_TRUE(band.arrived) << band.message;
+  EXPECT_LT(band.held_push_mm, 1.7 + 0.2);
+  EXPECT_GT(band.held_push_mm, 1.7 - 0.3) << "in as deep as the cap lets it";
+  EXPECT_GT(band.held_contact_share, 0.2);
+  EXPECT_LT(band.held_contact_share, 1.0);
+  const BeatTouch direct = touchABeatingWall(1.3, false);
+  ASSERT_TRUE(direct.arrived) << direct.message;
+  EXPECT_LT(direct.held_contact_share, band.held_contact_share);
+}
+
 TEST(Navigator, CathNavCorrectsHarderAlongTheWallAfterAFineMoveTheWallHeldBack) {
   // On tissue, a fine correction that achieved less than half of its planned progress was held
   // by the wall's friction: the next one asks for more along the wall (not into it).

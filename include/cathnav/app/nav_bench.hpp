@@ -142,6 +142,11 @@ struct NavTrial {
   double duration_s = 0.0;            ///< from the command to arrival (or the end of the task)
   double lower_bound_s = 0.0;         ///< slowest axis at full speed to the true joint solution
   double max_wall_push_mm = 0.0;
+  /// The wall push over the heart cycle held after arrival, least and most (0 while the tip is
+  /// off the wall; NaN when the task did not arrive): how much the beat itself swings the
+  /// contact, so max − min is the least max push that keeps the tip on the wall all beat.
+  double held_push_min_mm = kNaN;
+  double held_push_max_mm = kNaN;
   double max_robot_tip_speed_mm_s = 0.0;  ///< VirtualCathLab::maxRobotTipSpeed_mm_s
   int limit_violations = 0;
   int moves = 0;
@@ -173,6 +178,9 @@ struct NavControllerSummary {
   Figures final_offset_mm, motion_floor_mm;  ///< see NavTrial
   int limit_violations = 0;
   double max_wall_push_mm = 0.0;
+  int wall_trials = 0;                 ///< trials whose target lies on the wall
+  int wall_trials_over_2mm = 0;        ///< … of which pushed more than 2 mm (the target's limit)
+  double wall_push_median_mm = 0.0;    ///< median of those trials' max push
   double max_robot_tip_speed_mm_s = 0.0;
   double duration_over_bound_median = 0.0;
   std::vector<LandmarkRow> landmarks;  ///< thesis protocol: per landmark

@@ -82,6 +82,12 @@ struct ControllerConfig {
     double precontact_mm = 0.0;          ///< on tissue: line up this far in front of the target first
     double stage_tolerance_mm = 1.2;     ///< … to within this, then approach until touching
     double contact_tolerance_mm = 1.6;   ///< on tissue: stopped by contact this close = arrived
+    bool touch_by_band = false;          ///< on tissue: touch by the band of the beat (control::NavigatorParams)
+    double touch_band_mm = 0.7;          ///< a band narrower than this at the touch level: on the wall all beat
+    double touch_margin_mm = 0.3;        ///< the lowest point of the beat is put this far past the touch level
+    double touch_push_cap_mm = 1.7;      ///< … and its highest point no farther than this
+    double touch_side_tolerance_mm = 1.6;  ///< touching this close sideways has arrived
+    double touch_lift_mm = 0.5;          ///< sliding on the wall, the tip is lifted off it this much
     double coarse_zone_mm = 4.0;         ///< farther than this: a short look is enough
     double coarse_settle_s = 0.2;        ///< that short look
     double fine_task_gain = 0.75;        ///< K_T of the corrections inside the coarse zone

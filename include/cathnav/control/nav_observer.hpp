@@ -81,6 +81,18 @@ class ShaftObserver {
   /// Time of the first reference-coil sample in [t_from_s, t_to_s] after the last step of more
   /// than `jump_mm` between consecutive reference samples (the coil was moved); t_from_s if none.
   double referenceSteadySince(double t_from_s, double t_to_s, double jump_mm) const;
+  /// How the tip moved against the reference coil along `direction` (unit, in F) in a window:
+  /// the low and high quantiles of (tip − coil)·direction after a centred moving average of
+  /// `smooth_frames` frames, which takes the tracker noise of single frames out and leaves the
+  /// heart's motion. A tip stuck to the wall the coil lies on moves with it (a narrow band); a
+  /// tip in front of the wall, or touching it for part of the beat only, does not.
+  struct RelativeBand {
+    int samples = 0;
+    double low_mm = 0.0;
+    double high_mm = 0.0;
+  };
+  RelativeBand relativeBand(double t_from_s, double t_to_s, const Eigen::Vector3d& direction, int smooth_frames,
+                            double quantile) const;
   /// A tracker-frame point in F at the latest frame.
   Eigen::Vector3d trackerPointInF(const Eigen::Vector3d& p_tracker_mm) const;
   /// A tracker-frame direction in F at the latest frame.

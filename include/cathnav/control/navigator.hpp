@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 
+#include "cathnav/common/numbers.hpp"
 #include "cathnav/control/actuation.hpp"
 #include "cathnav/control/cascaded_controller.hpp"
 #include "cathnav/control/dls.hpp"
@@ -95,6 +96,16 @@ struct NavigatorParams {
   double precontact_mm = kUnset;          ///< on-tissue targets: first line up this far in front
   double stage_tolerance_mm = kUnset;     ///< … to within this, before the final approach
   double contact_tolerance_mm = kUnset;   ///< on tissue: a tip that stops this close has arrived
+  /// On tissue, touching by the beat (`touch_by_band`): the tip is kept precontact_mm clear of
+  /// the wall over the whole beat while it lines up, then moved in until the lowest point of its
+  /// beat reaches the touch level plus touch_margin_mm; a band of its motion against the coil
+  /// narrower than touch_band_mm at the touch level means it stays on the wall all beat.
+  bool touch_by_band = false;
+  double touch_band_mm = 0.7;
+  double touch_margin_mm = 0.3;
+  double touch_push_cap_mm = 1.7;         ///< … but the highest point of the beat no farther past it than this
+  double touch_lift_mm = 0.5;
+  double touch_side_tolerance_mm = 1.6;   ///< touching this close sideways has arrived (contact_tolerance_mm after max_fine_moves)             ///< sliding on the wall: lifted off it this much
   double coarse_zone_mm = kUnset;         ///< beyond this distance a short settle window is enough
   double coarse_settle_s = kUnset;        ///< that short window
   double fine_task_gain = kUnset;         ///< K_T of the corrections inside the coarse zone, (0, 1]
@@ -140,6 +151,13 @@ struct NavStatus {
   /// displacement [d1 mm, θ2 rad, θ3 rad] it was planned for (fig 3.9's right-hand graphs); zero
   /// for handle-space tasks (set point, jog, undo).
   Eigen::Vector3d delta_q_d = Eigen::Vector3d::Zero();
+  /// On a wall target, the last full look's band of the tip's motion against the reference coil
+  /// along the approach normal (ShaftObserver::relativeBand), and where on that axis the tip
+  /// touches (the goal): a band that reaches the touch level only at its top means the tip
+  /// touched for part of the beat; NaN when not measured.
+  double contact_band_low_mm = kNaN;
+  double contact_band_high_mm = kNaN;
+  double contact_level_mm = kNaN;
   std::string message;                          ///< last notable event, for the operator
 };
 
@@ -311,6 +329,7 @@ class Navigator {
   // Automatic navigation state.
   Eigen::Vector3d approach_dir_F_ = Eigen::Vector3d::Zero();
   int approach_stage_ = 0;  ///< on-tissue targets: 0 lining up in free space, 1 final approach
+  double free_band_mm_ = kNaN;  ///< touching by the beat: the beat's width last seen clear of the wall
   int fine_moves_ = 0;       ///< fine corrections in this task
   double last_fine_expected_mm_ = 0.0;  ///< planned progress of the last fine correction (0: none)
   double last_distance_mm_ = -1.0;

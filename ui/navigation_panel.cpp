@@ -174,6 +174,11 @@ NavigationPanel::NavigationPanel(Console& console, QWidget* parent) : QWidget(pa
   distance_->setObjectName(QStringLiteral("navDistance"));
   distance_->setAlignment(Qt::AlignCenter);
   scaleFont(distance_, 2.4, true);
+  // A wall target's contact, from the beat of the tip against the reference coil: the nearest
+  // thing to a contact-force reading a catheter without a force sensor has.
+  wall_contact_ = new QLabel;
+  wall_contact_->setObjectName(QStringLiteral("navWallContact"));
+  wall_contact_->setAlignment(Qt::AlignCenter);
   progress_ = new QProgressBar;
   progress_->setObjectName(QStringLiteral("navProgress"));
   progress_->setRange(0, 100);
@@ -181,6 +186,7 @@ NavigationPanel::NavigationPanel(Console& console, QWidget* parent) : QWidget(pa
   progress_->setFormat(tr("progress %p %"));
   layout->addWidget(state_);
   layout->addWidget(distance_);
+  layout->addWidget(wall_contact_);
   layout->addWidget(progress_);
   layout->addWidget(message_);
 
@@ -270,6 +276,8 @@ void NavigationPanel::updateStopwatchLabel() {
 
 QString NavigationPanel::stateText() const { return state_->text(); }
 QString NavigationPanel::messageText() const { return message_->text(); }
+
+QString NavigationPanel::wallContactText() const { return wall_contact_->text(); }
 int NavigationPanel::progressPercent() const { return progress_->value(); }
 
 void NavigationPanel::updateNetwork() {
@@ -322,6 +330,14 @@ void NavigationPanel::onSnapshot(const app::AppSnapshot& s) {
 
   const auto d = console_.liveDistance_mm();
   distance_->setText(d ? tr("%1 mm").arg(*d, 0, 'f', 1) : QStringLiteral("— mm"));
+  switch (nav.task == control::NavTask::Automatic ? nav.wall_contact : control::WallContact::Unknown) {
+    case control::WallContact::Unknown: wall_contact_->clear(); break;
+    case control::WallContact::Clear:
+      wall_contact_->setText(tr("wall: clear, %1 mm at the top of the beat").arg(nav.wall_clearance_mm, 0, 'f', 1));
+      break;
+    case control::WallContact::TopOfBeat: wall_contact_->setText(tr("wall: touching at the top of the beat")); break;
+    case control::WallContact::AllBeat: wall_contact_->setText(tr("wall: touching all beat")); break;
+  }
   // An automatic navigation started from elsewhere (the demo, the tour, a network target) is
   // timed and tracked like one started from this panel's button.
   const bool active = nav.state == NavState::Initializing || nav.state == NavState::Navigating;

@@ -108,6 +108,16 @@ const char* navTaskName(NavTask t) {
   return "?";
 }
 
+const char* wallContactName(WallContact c) {
+  switch (c) {
+    case WallContact::Unknown: return "unknown";
+    case WallContact::Clear: return "clear of the wall";
+    case WallContact::TopOfBeat: return "on the wall at the top of the beat";
+    case WallContact::AllBeat: return "on the wall all beat";
+  }
+  return "?";
+}
+
 void validate(const NavigatorParams& p) {
   validate(p.gains);
   need(pos(p.epsilon_p_mm), "epsilon_p_mm", "must be > 0");
@@ -1127,13 +1137,32 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   status_.goal_F = goal;
   status_.distance_mm = d_final;
   status_.contact_band_low_mm = status_.contact_band_high_mm = status_.contact_level_mm = kNaN;
+  status_.wall_contact = WallContact::Unknown;
+  status_.wall_clearance_mm = kNaN;
   if (tissue && full && auto_goal_.source == TargetSource::ReferenceSensor && approach_dir_F_.norm() > 0.5) {
+    // The band of the tip's motion against the coil along the wall normal over the last beat,
+    // and the touch level on that axis (the goal). The free tip's band moves with the handle;
+    // the wall cuts it off at the touch level.
     const Eigen::Vector3d n = approach_dir_F_.normalized();
     const ShaftObserver::RelativeBand band = observer_.relativeBand(now_s - T, now_s, n, 5, 0.1);
     if (band.samples >= 10) {
-      status_.contact_band_low_mm = band.low_mm;
-      status_.contact_band_high_mm = band.high_mm;
-      status_.contact_level_mm = (final_goal - target).dot(n);
+      const double lo = band.low_mm, hi = band.high_mm, lvl = (final_goal - target).dot(n);
+      status_.contact_band_low_mm = lo;
+      status_.contact_band_high_mm = hi;
+      status_.contact_level_mm = lvl;
+      // On the wall: the band reaches the touch level and is cut short there (narrower than
+      // the band last seen clear of the wall, or narrow outright).
+      const double width = hi - lo;
+      const double tol = 0.5 * params_.touch_band_mm;
+      const bool clipped = width <= params_.touch_band_mm || (std::isfinite(free_band_mm_) && width <= free_band_mm_ - tol);
+      if (hi >= lvl - tol && clipped) {
+        status_.wall_contact = width <= params_.touch_band_mm ? WallContact::AllBeat : WallContact::TopOfBeat;
+        status_.wall_clearance_mm = 0.0;
+      } else {
+        status_.wall_contact = WallContact::Clear;
+        status_.wall_clearance_mm = std::max(0.0, lvl - hi);
+        free_band_mm_ = width;
+      }
     }
   }
 
@@ -1157,18 +1186,10 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   const bool by_band = tissue && params_.touch_by_band && std::isfinite(status_.contact_band_low_mm);
   bool touch_move = false;  // its depth comes from the band: not under-relaxed below
   if (by_band) {
-    // Touching by the beat. The band [lo, hi] is where the tip went against the coil along the
-    // wall normal n over the last beat; lvl is where on that axis the tip touches. The free
-    // tip's band moves with the handle; the wall cuts it off at lvl.
+    // Touching by the beat: [lo, hi] the band along the wall normal n, lvl the touch level.
     const Eigen::Vector3d n = approach_dir_F_.normalized();
     const double lo = status_.contact_band_low_mm, hi = status_.contact_band_high_mm, lvl = status_.contact_level_mm;
-    const double width = hi - lo;
-    const double tol = 0.5 * params_.touch_band_mm;
-    // On the wall at the top of the beat: the band reaches the touch level and is cut short
-    // there (narrower than the beat seen clear of the wall, or narrow outright).
-    const bool clipped = width <= params_.touch_band_mm || (std::isfinite(free_band_mm_) && width <= free_band_mm_ - tol);
-    const bool on_wall = hi >= lvl - tol && clipped;
-    if (!on_wall) free_band_mm_ = width;
+    const bool on_wall = status_.wall_contact == WallContact::AllBeat || status_.wall_contact == WallContact::TopOfBeat;
     const Eigen::Vector3d e = final_goal - tip;
     const Eigen::Vector3d e_t = e - e.dot(n) * n;
     const double side_tolerance =

@@ -355,6 +355,7 @@ struct BeatTouch {
   bool arrived = false;
   double held_push_mm = 0.0;        ///< the most push over the beat held after arrival
   double held_contact_share = 0.0;  ///< share of that beat's frames with the tip on the wall
+  WallContact contact = WallContact::Unknown;  ///< as the navigator saw it at arrival
   std::string message;
 };
 
@@ -383,6 +384,7 @@ BeatTouch touchABeatingWall(double amplitude_mm, bool by_band) {
   BeatTouch r;
   r.arrived = runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0);
   r.message = nav.status().message;
+  r.contact = nav.status().wall_contact;
   int frames = 0, touching = 0;
   runUntil(lab, nav, [&] {
     ++frames;
@@ -402,6 +404,7 @@ TEST(Navigator, CathNavTouchingByTheBeatStaysOnAGentlyBeatingWallAllBeatWithLitt
   const BeatTouch r = touchABeatingWall(0.4, true);
   ASSERT_TRUE(r.arrived) << r.message;
   EXPECT_EQ(r.held_contact_share, 1.0);
+  EXPECT_EQ(r.contact, WallContact::AllBeat) << wallContactName(r.contact);
   EXPECT_LT(r.held_push_mm, 0.3 + 0.8 + 0.2) << "margin + the beat's swing (+ what the 10/90 % band leaves out)";
 }
 
@@ -415,6 +418,9 @@ TEST(Navigator, CathNavTouchingByTheBeatCapsThePushOnAStronglyBeatingWall) {
   EXPECT_GT(band.held_push_mm, 1.7 - 0.3) << "in as deep as the cap lets it";
   EXPECT_GT(band.held_contact_share, 0.2);
   EXPECT_LT(band.held_contact_share, 1.0);
+  // The tip lifts off by less than touch_band_mm (0.7) where the wall is farthest: the navigator
+  // cannot tell that from all beat, only that it is on the wall.
+  EXPECT_TRUE(band.contact == WallContact::TopOfBeat || band.contact == WallContact::AllBeat) << wallContactName(band.contact);
   const BeatTouch direct = touchABeatingWall(1.3, false);
   ASSERT_TRUE(direct.arrived) << direct.message;
   EXPECT_LT(direct.held_contact_share, band.held_contact_share);

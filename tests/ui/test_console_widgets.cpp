@@ -168,6 +168,9 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   EXPECT_FALSE(window_->navigationPanel()->stopwatchRunning());
   EXPECT_GT(window_->navigationPanel()->stopwatchSeconds(), 0.1);
   EXPECT_EQ(window_->navigationPanel()->progressPercent(), 100);
+  // The landmark lies on the wall: the panel says how the tip touches it, from the beat's band.
+  EXPECT_TRUE(window_->navigationPanel()->wallContactText().startsWith(QStringLiteral("wall: ")))
+      << window_->navigationPanel()->wallContactText().toStdString();
 
   // Plots: the distance at the tracker rate, the estimate's θ2/θ3, and δq_a vs δq_d per move.
   const PlotsPanel* plots = window_->plotsPanel();

@@ -131,6 +131,15 @@ enum class NavTask { None, SetPoint, Jog, Assisted, Automatic, Undo };
 const char* navTaskName(NavTask t);
 
 /// A snapshot for the UI, the recorder and the benchmark.
+/// A wall target's contact as the last full look's band shows it (NavStatus::contact_band_*).
+enum class WallContact {
+  Unknown,   ///< no band measured (no wall target, or no full look yet)
+  Clear,     ///< the tip stays in front of the wall over the whole beat
+  TopOfBeat, ///< on the wall for the top part of the beat only
+  AllBeat,   ///< on the wall the whole beat, or lifting off it by less than touch_band_mm
+};
+const char* wallContactName(WallContact c);
+
 struct NavStatus {
   NavState state = NavState::Idle;
   NavMode mode = NavMode::Motorized;
@@ -158,6 +167,8 @@ struct NavStatus {
   double contact_band_low_mm = kNaN;
   double contact_band_high_mm = kNaN;
   double contact_level_mm = kNaN;
+  WallContact wall_contact = WallContact::Unknown;
+  double wall_clearance_mm = kNaN;  ///< Clear: how far the beat's top stays short of the touch level
   std::string message;                          ///< last notable event, for the operator
 };
 

@@ -31,6 +31,8 @@ class NavigationPanel : public QWidget {
 
   QString stateText() const;
   QString messageText() const;
+  /// The wall target's contact as the navigator's last look measured it ("" when none).
+  QString wallContactText() const;
   double stopwatchSeconds() const;
   bool stopwatchRunning() const { return stopwatch_running_; }
   int progressPercent() const;
@@ -66,6 +68,7 @@ class NavigationPanel : public QWidget {
   QLabel* state_ = nullptr;
   QLabel* message_ = nullptr;
   QLabel* distance_ = nullptr;
+  QLabel* wall_contact_ = nullptr;
   QLabel* target_label_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QLabel* stopwatch_ = nullptr;

@@ -1125,9 +1125,12 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   }
   // Targets on tissue are approached in two stages: first, in free space, a point precontact_mm
   // in front of the final one (lateral errors are corrected where nothing holds the tip), then
-  // along the approach normal until the tip touches.
+  // along the approach normal until the tip touches. Touching by the beat needs the reference
+  // coil's beat: a typed point on tissue has none and is approached directly, as without it.
+  const double precontact =
+      params_.touch_by_band && auto_goal_.source != TargetSource::ReferenceSensor ? 0.0 : params_.precontact_mm;
   const Eigen::Vector3d final_goal = goalFrom(tip, target);
-  const Eigen::Vector3d lined_up = final_goal - params_.precontact_mm * approach_dir_F_;
+  const Eigen::Vector3d lined_up = final_goal - precontact * approach_dir_F_;
   const double d_final = (final_goal - tip).norm();
   Eigen::Vector3d goal = tissue && approach_stage_ == 0 ? lined_up : final_goal;
   double d = (goal - tip).norm();
@@ -1229,7 +1232,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
     // The tip stopped following: it touches the wall. Close to the target that is arrival;
     // beside it, lift off and line up again in free space.
     if (d_final <= params_.contact_tolerance_mm) return arrive("touching the target");
-    if (approach_stage_ == 1 && params_.precontact_mm > 0.0) {
+    if (approach_stage_ == 1 && precontact > 0.0) {
       approach_stage_ = 0;
       goal = lined_up;
       d = (goal - tip).norm();
@@ -1242,7 +1245,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
       d = (goal - tip).norm();
     }
   }
-  if (tissue && !by_band && approach_stage_ == 0 && full && d <= params_.stage_tolerance_mm) {
+  if (tissue && !by_band && precontact > 0.0 && approach_stage_ == 0 && full && d <= params_.stage_tolerance_mm) {
     // Lined up in front of the target: the final approach starts from this same measurement.
     approach_stage_ = 1;
     goal = final_goal;
@@ -1288,7 +1291,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
                     last_progress < kHeldProgressRatio * last_fine_expected_mm_;
   last_distance_mm_ = d;
   double max_move = recovering_ ? 0.5 * params_.max_move_mm : params_.max_move_mm;
-  if (tissue && approach_stage_ == 1) max_move = std::min(max_move, params_.precontact_mm + params_.contact_tolerance_mm);
+  if (tissue && approach_stage_ == 1) max_move = std::min(max_move, precontact + params_.contact_tolerance_mm);
   // Close to the goal the corrections are under-relaxed (K_T < 1 of fig 3.14): the tip then
   // approaches from one side and the axes do not reverse, so their backlash does not matter.
   const double gain = d <= params_.coarse_zone_mm && !touch_move ? params_.fine_task_gain : 1.0;

@@ -426,6 +426,27 @@ TEST(Navigator, CathNavTouchingByTheBeatCapsThePushOnAStronglyBeatingWall) {
   EXPECT_LT(direct.held_contact_share, band.held_contact_share);
 }
 
+TEST(Navigator, CathNavTouchingByTheBeatApproachesATypedPointOnTissueDirectly) {
+  // A typed point has no coil and no beat to measure: it is approached as without touching by
+  // the beat, the goal the point itself (less the stand-off), not a point precontact_mm short.
+  FakeCathLab lab;
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.touch_by_band = true;
+  p.precontact_mm = 2.0;
+  p.stage_tolerance_mm = 2.5;
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  warmUp(lab, nav);
+  const Eigen::Vector3d target = reachableTarget(lab, 6.0, 30 * kDegToRad, -20 * kDegToRad);
+  nav.setMode(NavMode::Automatic);
+  nav.setAutomaticGoal({TargetSource::TypedPoint, target, true});
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return !lab.moves().empty(); }, 10.0)) << nav.status().message;
+  const NavStatus& st = nav.status();
+  EXPECT_NEAR((st.goal_F - st.tip_F).norm(), st.distance_mm, 1e-9) << "the first move's goal is the final one";
+  EXPECT_EQ(st.wall_contact, WallContact::Unknown);
+  ASSERT_TRUE(runUntil(lab, nav, [&] { return nav.state() == NavState::Holding; }, 30.0)) << nav.status().message;
+  EXPECT_LT((lab.tipTracker() - target).norm(), p.reference_standoff_mm + p.contact_tolerance_mm);
+}
+
 TEST(Navigator, CathNavCorrectsHarderAlongTheWallAfterAFineMoveTheWallHeldBack) {
   // On tissue, a fine correction that achieved less than half of its planned progress was held
   // by the wall's friction: the next one asks for more along the wall (not into it).

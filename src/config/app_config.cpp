@@ -160,6 +160,11 @@ AppConfig appConfigFromToml(TomlReader& r) {
     throw ConfigError(r.fileName() + ": key 'controller.cathnav.identify_knob_play': identifies the play knob model's k3; "
                       "set knob_hysteresis = \"play\" to use it");
   }
+  kc.knob_dead_zone_search_deg = r.number("controller.cathnav.knob_dead_zone_search_deg", 0.0, 20.0);
+  if (kc.knob_dead_zone_search_deg > 0.0 && !kc.identify_knob_play) {
+    throw ConfigError(r.fileName() + ": key 'controller.cathnav.knob_dead_zone_search_deg': the dead zone is searched "
+                      "by the play identifier; set identify_knob_play = true or the search to 0");
+  }
   kc.identify_bending_length = r.boolean("controller.cathnav.identify_bending_length");
   kc.stall_max_recoveries = static_cast<int>(r.integer("controller.cathnav.stall_max_recoveries", 0, 10));
   kc.stall_backoff_mm = r.number("controller.cathnav.stall_backoff_mm", 0, 50);

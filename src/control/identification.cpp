@@ -239,7 +239,7 @@ double BendingLengthIdentifier::lengthMm() const {
 
 KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial_knob_deg,
                                        MotionDirection initial_direction, Params params)
-    : params_(params), last_knob_deg_(initial_knob_deg) {
+    : params_(params), nominal_dead_zone_deg_(nominal.dead_zone_deg), last_knob_deg_(initial_knob_deg) {
   if (!(params_.k3_min >= 0.0 && params_.k3_max <= 1.0 && params_.k3_min <= params_.k3_max && params_.k3_step > 0.0)) {
     throw std::invalid_argument("KnobPlayIdentifier: the k3 grid must lie in [0, 1] with a positive step");
   }
@@ -250,16 +250,27 @@ KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial
     throw std::invalid_argument("KnobPlayIdentifier: identifies the play model's k3 only");
   }
   if (params_.min_backlash_deg.empty()) throw std::invalid_argument("KnobPlayIdentifier: no candidate min_backlash_deg");
+  if (params_.dead_zone_offsets_deg.empty()) throw std::invalid_argument("KnobPlayIdentifier: no candidate dead zone");
+  if (!(params_.dead_zone_margin_deg >= 0.0) || !std::isfinite(params_.dead_zone_margin_deg)) {
+    throw std::invalid_argument("KnobPlayIdentifier: the dead-zone margin must be finite and ≥ 0");
+  }
   const int n = static_cast<int>(std::floor((params_.k3_max - params_.k3_min) / params_.k3_step + 1e-9)) + 1;
-  for (double gap0 : params_.min_backlash_deg) {
-    for (int i = 0; i < n; ++i) {
-      KnobParams p = nominal;
-      p.backlash_factor_k3 = params_.k3_min + i * params_.k3_step;
-      p.min_backlash_deg = gap0;
-      validate(p);
-      k3_.push_back(p.backlash_factor_k3);
-      min_backlash_.push_back(gap0);
-      replicas_.emplace_back(p, initial_knob_deg, initial_direction);
+  for (double dz : params_.dead_zone_offsets_deg) {
+    if (!std::isfinite(dz) || nominal.dead_zone_deg + dz < 0.0) {
+      throw std::invalid_argument("KnobPlayIdentifier: a candidate dead zone must be finite and ≥ 0");
+    }
+    for (double gap0 : params_.min_backlash_deg) {
+      for (int i = 0; i < n; ++i) {
+        KnobParams p = nominal;
+        p.backlash_factor_k3 = params_.k3_min + i * params_.k3_step;
+        p.min_backlash_deg = gap0;
+        p.dead_zone_deg = nominal.dead_zone_deg + dz;
+        validate(p);
+        k3_.push_back(p.backlash_factor_k3);
+        min_backlash_.push_back(gap0);
+        dead_zone_.push_back(p.dead_zone_deg);
+        replicas_.emplace_back(p, initial_knob_deg, initial_direction);
+      }
     }
   }
   at_last_look_deg_.assign(replicas_.size(), 0.0);
@@ -292,9 +303,16 @@ void KnobPlayIdentifier::addLook(double deflection_deg) {
 }
 
 std::size_t KnobPlayIdentifier::best() const {
-  std::size_t b = 0;
-  for (std::size_t i = 1; i < error_sum_deg_.size(); ++i) {
+  std::size_t b = 0, b_nominal = error_sum_deg_.size();
+  for (std::size_t i = 0; i < error_sum_deg_.size(); ++i) {
     if (error_sum_deg_[i] < error_sum_deg_[b]) b = i;
+    if (dead_zone_[i] == nominal_dead_zone_deg_ && (b_nominal == error_sum_deg_.size() || error_sum_deg_[i] < error_sum_deg_[b_nominal])) {
+      b_nominal = i;
+    }
+  }
+  if (b_nominal < error_sum_deg_.size() && dead_zone_[b] != nominal_dead_zone_deg_ &&
+      error_sum_deg_[b_nominal] - error_sum_deg_[b] < params_.dead_zone_margin_deg * pairs_) {
+    return b_nominal;
   }
   return b;
 }
@@ -305,6 +323,10 @@ double KnobPlayIdentifier::k3() const {
 
 double KnobPlayIdentifier::minBacklashDeg() const {
   return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : min_backlash_[best()];
+}
+
+double KnobPlayIdentifier::deadZoneDeg() const {
+  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : dead_zone_[best()];
 }
 
 double KnobPlayIdentifier::meanError(std::size_t i) const {

@@ -141,6 +141,11 @@ void validate(const NavigatorParams& p) {
        "cannot run with the play knob model (the identification fits the reversal-line model)");
   need(!(p.identify_knob_play && p.actuation.knob.hysteresis != KnobHysteresis::Play), "identify_knob_play",
        "needs the play knob model");
+  need(std::isfinite(p.knob_dead_zone_search_deg) && p.knob_dead_zone_search_deg >= 0.0 &&
+           p.knob_dead_zone_search_deg <= 20.0,
+       "knob_dead_zone_search_deg", "must be in [0, 20] degrees");
+  need(!(p.knob_dead_zone_search_deg > 0.0 && !p.identify_knob_play), "knob_dead_zone_search_deg",
+       "needs identify_knob_play");
   need(std::isfinite(p.stall_backoff_mm) && p.stall_backoff_mm >= 0.0, "stall_backoff_mm", "must be ≥ 0");
   need(pos(p.arrival_tolerance_mm), "arrival_tolerance_mm", "must be > 0");
   need(pos(p.hold_tolerance_mm) && p.hold_tolerance_mm >= p.arrival_tolerance_mm, "hold_tolerance_mm",
@@ -390,7 +395,16 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
       twist_id_.emplace(params_.identification, params_.actuation.twist, robot.position.twist_deg, dir);
       knob_id_.emplace(params_.identification, params_.actuation.knob, robot.position.knob_deg, dir);
     }
-    if (params_.identify_knob_play) knob_play_id_.emplace(params_.actuation.knob, robot.position.knob_deg, dir);
+    if (params_.identify_knob_play) {
+      KnobPlayIdentifier::Params kp;
+      const double theta0 = params_.actuation.knob.dead_zone_deg;
+      const int steps = static_cast<int>(std::floor(params_.knob_dead_zone_search_deg + 1e-9));
+      kp.dead_zone_offsets_deg.clear();
+      for (int i = -steps; i <= steps; ++i) {
+        if (theta0 + i >= 0.0) kp.dead_zone_offsets_deg.push_back(static_cast<double>(i));
+      }
+      knob_play_id_.emplace(params_.actuation.knob, robot.position.knob_deg, dir, kp);
+    }
     if (params_.identify_bending_length && params_.kind == ControllerKind::CathNav) length_id_.emplace(catheter_.bending_length_mm);
     maps_started_ = true;
   }
@@ -782,11 +796,14 @@ void Navigator::identify(const model::ShaftJoints& q) {
     knob_play_id_->addLook((model::kHalfPi - q.theta3_rad) / kDegToRad);
     const double k3 = knob_play_id_->k3();
     const double gap0 = knob_play_id_->minBacklashDeg();
+    const double theta0 = knob_play_id_->deadZoneDeg();
     const KnobParams& now = maps_.knob().params();
-    if (std::isfinite(k3) && (k3 != now.backlash_factor_k3 || gap0 != now.min_backlash_deg)) {
+    if (std::isfinite(k3) &&
+        (k3 != now.backlash_factor_k3 || gap0 != now.min_backlash_deg || theta0 != now.dead_zone_deg)) {
       ActuationParams p{maps_.translation().params(), maps_.twist().params(), now};
       p.knob.backlash_factor_k3 = k3;
       p.knob.min_backlash_deg = gap0;
+      p.knob.dead_zone_deg = theta0;
       maps_.setParams(p);
     }
   }

@@ -90,6 +90,7 @@ TEST(NavBench, WithTheOnlineIdentificationTheTipStaysWithinTheSpeedLimitBarTheSh
   cfg.controller.cathnav.identify_online = true;
   cfg.controller.cathnav.knob_hysteresis = "reversal_lines";  // what the identification fits
   cfg.controller.cathnav.identify_knob_play = false;           // the play model's k3 fit
+  cfg.controller.cathnav.knob_dead_zone_search_deg = 0.0;      // ... and its dead-zone search
   app::NavBenchOptions o;
   o.protocol = app::BenchProtocol::Random;
   o.seed = 2;
@@ -133,6 +134,34 @@ TEST(NavBench, TouchingByTheBeatPushesTheWallLessThanApproachingTheCoilDirectly)
     EXPECT_LE(t.held_push_min_mm, t.held_push_max_mm) << t.index;
     EXPECT_LE(t.held_push_max_mm, t.max_wall_push_mm + 1e-12) << t.index;
   }
+}
+
+TEST(NavBench, SearchingTheKnobDeadZoneRecoversACatheterWhoseDeadZoneIsWiderThanConfigured) {
+  // The plant's knob dead zone at 15° against the config's 10°: with θ0 taken as known, the maps
+  // bend the shaft 13.5° short near the straight shaft (thesis seed 1: 14 of 15, median 7.6 s,
+  // p95 31.6 s, 8.5 mm of push). The dead-zone search of KnobPlayIdentifier finds it (15 of 15,
+  // 5.9 s, 17.8 s, 4.7 mm).
+  sim::PlantParams plant = defaultPlant();
+  plant.knob.dead_zone_deg = 15.0;
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Thesis;
+  o.seed = 1;
+  o.controllers = {control::ControllerKind::CathNav};
+  const config::AppConfig searching = shippedConfig();
+  ASSERT_GT(searching.controller.cathnav.knob_dead_zone_search_deg, 5.0) << "the shipped search covers a 5° error";
+  config::AppConfig known = searching;
+  known.controller.cathnav.knob_dead_zone_search_deg = 0.0;
+  const auto a = app::runNavigationBenchmark(o, searching, plant);
+  const auto b = app::runNavigationBenchmark(o, known, plant);
+  ASSERT_EQ(a.summaries.size(), 1u);
+  ASSERT_EQ(b.summaries.size(), 1u);
+  const auto& found = a.summaries[0];
+  const auto& assumed = b.summaries[0];
+  EXPECT_EQ(found.successes, 15);
+  EXPECT_GE(found.successes, assumed.successes);
+  EXPECT_LT(found.duration_s.median, assumed.duration_s.median);
+  EXPECT_LT(found.duration_s.p95, 0.75 * assumed.duration_s.p95);
+  EXPECT_LT(found.max_wall_push_mm, assumed.max_wall_push_mm);
 }
 
 TEST(NavBench, TheSameSeedGivesTheSameFigures) {

@@ -128,7 +128,14 @@ TEST(AppConfig, KnobHysteresisIsAKnownModelAndExcludesTheOnlineIdentification) {
   // The k3 identification of the play model (on in the shipped file) is refused with the reversal lines.
   ASSERT_THAT(text, HasSubstr("identify_knob_play = true"));
   EXPECT_THAT(loadError(lines), HasSubstr("'controller.cathnav.identify_knob_play'"));
-  EXPECT_EQ(loadError(std::regex_replace(lines, std::regex("identify_knob_play = true"), "identify_knob_play = false")), "<no error>");
+  const std::string no_play_id = std::regex_replace(lines, std::regex("identify_knob_play = true"), "identify_knob_play = false");
+  // The dead-zone search runs inside the play identifier: without it, a search is refused.
+  ASSERT_THAT(text, HasSubstr("knob_dead_zone_search_deg = 6.0"));
+  EXPECT_THAT(loadError(no_play_id), HasSubstr("'controller.cathnav.knob_dead_zone_search_deg'"));
+  EXPECT_EQ(loadError(std::regex_replace(no_play_id, std::regex("knob_dead_zone_search_deg = 6.0"), "knob_dead_zone_search_deg = 0.0")),
+            "<no error>");
+  EXPECT_THAT(loadError(std::regex_replace(text, std::regex("knob_dead_zone_search_deg = 6.0"), "knob_dead_zone_search_deg = -1.0")),
+              HasSubstr("'controller.cathnav.knob_dead_zone_search_deg'"));
   EXPECT_THAT(loadError(std::regex_replace(text, std::regex("knob_cam_ratio = 0.5"), "knob_cam_ratio = 12.0")),
               HasSubstr("'controller.cathnav.knob_cam_ratio'"));
   // In range, but with k3 = 0 the band would grow as fast as the knob: r_cam(1 − k3)/2 ≥ 1.

@@ -317,7 +317,62 @@ TEST(KnobPlayIdentifier, GivesNoEstimateBeforeEnoughInformativePairs) {
   EXPECT_FALSE(std::isnan(id.k3()));
 }
 
+// Knob strokes across both sides of the dead zone, one noisy look after each, with the dead zone
+// searched ±6° about the nominal 10° (as shipped). Returns the identified dead zone.
+double identifyDeadZone(double true_dead_zone_deg, unsigned seed, double noise_deg, double outlier_fraction, int moves) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_deg);
+  KnobParams truth = playKnob(0.75, 1.0);
+  truth.dead_zone_deg = true_dead_zone_deg;
+  DeflectionMap plant(truth, 14.0, MotionDirection::Positive);
+  KnobPlayIdentifier::Params params;
+  params.dead_zone_offsets_deg = {-6, -5, -4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6};
+  KnobPlayIdentifier id(playKnob(0.85, 0.0), 14.0, MotionDirection::Positive, params);
+  double x = 14.0;
+  id.addLook(plant.deflectionDeg() + 4.0);
+  for (int k = 0; k < moves; ++k) {
+    double target;
+    do {
+      target = uniform(rng, -40.0, 40.0);
+    } while (std::abs(target - x) < 3.0 || std::abs(target - x) > 20.0);
+    x = target;
+    plant.update(x);
+    id.knobReached(x);
+    const double disturbed = uniform(rng, 0.0, 1.0) < outlier_fraction ? 6.0 : 0.0;
+    id.addLook(plant.deflectionDeg() + 4.0 + noise(rng) + disturbed);
+  }
+  return id.deadZoneDeg();
+}
+
+TEST(KnobPlayIdentifier, FindsAKnobDeadZoneWiderOrNarrowerThanTheNominalOne_223) {
+  // A θ0 5° off the nominal misplaces every bend by 2.7 × 5 = 13.5° of deflection near the
+  // straight shaft; the changes across the dead zone's edges tell it.
+  for (unsigned seed : {1u, 2u, 3u}) {
+    EXPECT_NEAR(identifyDeadZone(15.0, seed, 1.0, 0.0, 80), 15.0, 1.0) << "seed " << seed;
+    EXPECT_NEAR(identifyDeadZone(6.0, seed, 1.0, 0.0, 80), 6.0, 1.0) << "seed " << seed;
+  }
+}
+
+TEST(KnobPlayIdentifier, KeepsTheNominalDeadZoneWithoutClearEvidence) {
+  // The truth is the nominal 10°; with noise and disturbed looks a neighbouring θ0 may score a
+  // little better by chance, but not by the margin a change needs (a θ0 that jumped would move
+  // the handle by the jump).
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    EXPECT_EQ(identifyDeadZone(10.0, seed, 1.0, 0.2, 60), 10.0) << "seed " << seed;
+  }
+  KnobPlayIdentifier::Params no_margin;
+  no_margin.dead_zone_offsets_deg = {-1.0, 0.0, 1.0};
+  no_margin.dead_zone_margin_deg = 0.0;
+  EXPECT_NO_THROW(KnobPlayIdentifier(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive, no_margin));
+}
+
 TEST(KnobPlayIdentifier, RejectsAGridOutsideTheFactorsRangeAndTheReversalLineModel) {
+  KnobPlayIdentifier::Params no_dead_zone;
+  no_dead_zone.dead_zone_offsets_deg.clear();
+  EXPECT_THROW(KnobPlayIdentifier(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive, no_dead_zone), std::invalid_argument);
+  KnobPlayIdentifier::Params below_zero;
+  below_zero.dead_zone_offsets_deg = {-11.0, 0.0};  // nominal 10°: a dead zone of −1°
+  EXPECT_THROW(KnobPlayIdentifier(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive, below_zero), std::invalid_argument);
   KnobPlayIdentifier::Params bad;
   bad.k3_max = 1.2;
   EXPECT_THROW(KnobPlayIdentifier(playKnob(0.85, 0.0), 0.0, MotionDirection::Positive, bad), std::invalid_argument);

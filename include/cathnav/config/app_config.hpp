@@ -99,6 +99,7 @@ struct ControllerConfig {
     double knob_cam_ratio = 0.5;          ///< r_cam of (2.24) for the play model
     bool identify_online = false;        ///< RLS identification of the handle maps
     bool identify_knob_play = false;     ///< k3 of the play knob model identified while navigating
+    double knob_dead_zone_search_deg = 0.0;  ///< ... and θ0 within ± this of the nominal (0: θ0 known)
     bool identify_bending_length = false;  ///< L identified from the chord |O1O4| while navigating
     int stall_max_recoveries = 2;        ///< back-off + re-approach attempts
     double stall_backoff_mm = 5.0;       ///< travel pulled back per recovery

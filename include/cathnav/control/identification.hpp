@@ -169,6 +169,13 @@ class KnobPlayIdentifier {
     double k3_step = 0.025;
     /// Candidate gaps at zero bend (knob degrees), each paired with every k3.
     std::vector<double> min_backlash_deg{0.0, 0.5, 1.0, 1.5, 2.0};
+    /// Candidate knob dead zones θ0 of (2.23), as offsets from the nominal one (degrees), each
+    /// paired with every (k3, gap). {0}: the nominal dead zone is taken as known.
+    std::vector<double> dead_zone_offsets_deg{0.0};
+    /// A dead zone other than the nominal one is taken only when its best candidate predicts
+    /// the look-to-look changes better than the best nominal one by this much per pair (deg):
+    /// a map whose dead zone jumps on weak evidence moves the handle by the jump.
+    double dead_zone_margin_deg = 0.3;
     int min_pairs = 12;           ///< informative look pairs before an estimate is given
     double min_knob_change_deg = 1.0;  ///< knob travel between two looks that makes the pair informative
   };
@@ -186,18 +193,23 @@ class KnobPlayIdentifier {
   double k3() const;
   /// Its gap at zero bend (min_backlash_deg); NaN before.
   double minBacklashDeg() const;
+  /// Its dead zone θ0 (degrees); NaN before.
+  double deadZoneDeg() const;
   int informativePairs() const { return pairs_; }
   /// Mean absolute prediction error (deg) of candidate i, for diagnostics.
   double meanError(std::size_t i) const;
   std::size_t candidates() const { return replicas_.size(); }
   double candidateK3(std::size_t i) const { return k3_[i]; }
   double candidateMinBacklashDeg(std::size_t i) const { return min_backlash_[i]; }
+  double candidateDeadZoneDeg(std::size_t i) const { return dead_zone_[i]; }
 
  private:
   Params params_;
   std::size_t best() const;
   std::vector<double> k3_;
   std::vector<double> min_backlash_;
+  std::vector<double> dead_zone_;
+  double nominal_dead_zone_deg_ = 0.0;
   std::vector<DeflectionMap> replicas_;
   std::vector<double> at_last_look_deg_;  ///< each replica's deflection at the previous look
   std::vector<double> error_sum_deg_;

@@ -81,6 +81,10 @@ struct NavigatorParams {
   /// Identify the knob's k3 for the play model while navigating (KnobPlayIdentifier); needs
   /// actuation.knob.hysteresis = Play.
   bool identify_knob_play = false;
+  /// With identify_knob_play: the knob dead zone θ0 is searched too, within ± this of the
+  /// nominal one in 1° steps (0: θ0 is taken as known). Catheters of one model differ by a few
+  /// degrees, and a map whose θ0 is 5° off misplaces every small bend by 15° of deflection.
+  double knob_dead_zone_search_deg = 0.0;
   /// Identify the bending section's length L from the chord |O1O4| while navigating
   /// (BendingLengthIdentifier; cathnav).
   bool identify_bending_length = false;

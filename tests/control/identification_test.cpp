@@ -236,12 +236,11 @@ struct PlayRun {
 // navigator feeds the identifier. The look reads the plant's deflection plus noise and a fixed
 // offset (map and shaft never agree on the absolute bend); a fraction of looks is disturbed by
 // `outlier_deg` (a tip pressed on the wall bends the shaft).
-PlayRun identifyPlay(const KnobParams& truth, unsigned seed, double noise_deg, double outlier_fraction,
-                     double outlier_deg, int moves) {
+void driveStrokes(KnobPlayIdentifier& id, const KnobParams& truth, unsigned seed, double noise_deg,
+                  double outlier_fraction, double outlier_deg, int moves) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, noise_deg);
   DeflectionMap plant(truth, 14.0, MotionDirection::Positive);
-  KnobPlayIdentifier id(playKnob(0.85, 0.0), 14.0, MotionDirection::Positive);
   double x = 14.0;
   id.addLook(plant.deflectionDeg() + 4.0);
   for (int k = 0; k < moves; ++k) {
@@ -255,6 +254,12 @@ PlayRun identifyPlay(const KnobParams& truth, unsigned seed, double noise_deg, d
     const double disturbed = uniform(rng, 0.0, 1.0) < outlier_fraction ? outlier_deg : 0.0;
     id.addLook(plant.deflectionDeg() + 4.0 + noise(rng) + disturbed);
   }
+}
+
+PlayRun identifyPlay(const KnobParams& truth, unsigned seed, double noise_deg, double outlier_fraction,
+                     double outlier_deg, int moves) {
+  KnobPlayIdentifier id(playKnob(0.85, 0.0), 14.0, MotionDirection::Positive);
+  driveStrokes(id, truth, seed, noise_deg, outlier_fraction, outlier_deg, moves);
   return {id.k3(), id.minBacklashDeg(), id.informativePairs()};
 }
 
@@ -320,27 +325,12 @@ TEST(KnobPlayIdentifier, GivesNoEstimateBeforeEnoughInformativePairs) {
 // Knob strokes across both sides of the dead zone, one noisy look after each, with the dead zone
 // searched ±6° about the nominal 10° (as shipped). Returns the identified dead zone.
 double identifyDeadZone(double true_dead_zone_deg, unsigned seed, double noise_deg, double outlier_fraction, int moves) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, noise_deg);
   KnobParams truth = playKnob(0.75, 1.0);
   truth.dead_zone_deg = true_dead_zone_deg;
-  DeflectionMap plant(truth, 14.0, MotionDirection::Positive);
   KnobPlayIdentifier::Params params;
   params.dead_zone_offsets_deg = {-6, -5, -4, -3, -2, -1, 0, 1, 2, 3, 4, 5, 6};
   KnobPlayIdentifier id(playKnob(0.85, 0.0), 14.0, MotionDirection::Positive, params);
-  double x = 14.0;
-  id.addLook(plant.deflectionDeg() + 4.0);
-  for (int k = 0; k < moves; ++k) {
-    double target;
-    do {
-      target = uniform(rng, -40.0, 40.0);
-    } while (std::abs(target - x) < 3.0 || std::abs(target - x) > 20.0);
-    x = target;
-    plant.update(x);
-    id.knobReached(x);
-    const double disturbed = uniform(rng, 0.0, 1.0) < outlier_fraction ? 6.0 : 0.0;
-    id.addLook(plant.deflectionDeg() + 4.0 + noise(rng) + disturbed);
-  }
+  driveStrokes(id, truth, seed, noise_deg, outlier_fraction, 6.0, moves);
   return id.deadZoneDeg();
 }
 

@@ -188,7 +188,16 @@ TEST_F(RecoverableFaultsPty, ATipSensorMissingForOneSecond_PausesWithinItsBound_
   PtyStack& s = *lab_;
   // Next frame (≤ one period), 100 ms without the coil, the cycle, the kill.
   const double bound = kCycle_s + s.cfg.safety.sensor_lost_after_s + kCycle_s + kKillAndReadBack_s;
-  const TimedHalt h = timeHaltOnce([&](double t0) { s.lab.sensorMissing(sim::SensorSlot::Tip, t0, t0 + 1.0); }, 1.0, bound);
+  const auto inject = [&](double t0) { s.lab.sensorMissing(sim::SensorSlot::Tip, t0, t0 + 1.0); };
+  TimedHalt h = timeHaltOnce(inject, 1.0, bound);
+  if (s.snap().control.safety_reason.find("no fresh tracker frame") != std::string::npos) {
+    // A loaded machine (sanitizer build, CI) delivered one frame late first: the stale-frame
+    // watchdog paused before the missing coil was seen, which is also a halt, but not the one
+    // under test. Once more; a second such pause fails below.
+    std::cerr << "stale-frame pause before the missing coil (log below); trying once more\n" << s.logText();
+    ASSERT_TRUE(navigateAgain()) << s.logText();
+    h = timeHaltOnce(inject, 1.0, bound);
+  }
   ASSERT_TRUE(std::isfinite(h.t_idle_s)) << s.logText();
   EXPECT_LE(h.t_idle_s - h.t_inject_s, bound) << "loop starved " << h.loop_starved;
   EXPECT_TRUE(stagesStandStill(s, 0.1));

@@ -179,6 +179,12 @@ NavigationPanel::NavigationPanel(Console& console, QWidget* parent) : QWidget(pa
   wall_contact_ = new QLabel;
   wall_contact_->setObjectName(QStringLiteral("navWallContact"));
   wall_contact_->setAlignment(Qt::AlignCenter);
+  // What the navigator has learned of this catheter (the knob's dead zone and play, the bending
+  // length): an engineer reading a slow approach wants to know which maps it was planned on.
+  maps_ = new QLabel;
+  maps_->setObjectName(QStringLiteral("navMaps"));
+  maps_->setAlignment(Qt::AlignCenter);
+  maps_->setWordWrap(true);
   progress_ = new QProgressBar;
   progress_->setObjectName(QStringLiteral("navProgress"));
   progress_->setRange(0, 100);
@@ -187,6 +193,7 @@ NavigationPanel::NavigationPanel(Console& console, QWidget* parent) : QWidget(pa
   layout->addWidget(state_);
   layout->addWidget(distance_);
   layout->addWidget(wall_contact_);
+  layout->addWidget(maps_);
   layout->addWidget(progress_);
   layout->addWidget(message_);
 
@@ -278,6 +285,7 @@ QString NavigationPanel::stateText() const { return state_->text(); }
 QString NavigationPanel::messageText() const { return message_->text(); }
 
 QString NavigationPanel::wallContactText() const { return wall_contact_->text(); }
+QString NavigationPanel::mapsText() const { return maps_->text(); }
 int NavigationPanel::progressPercent() const { return progress_->value(); }
 
 void NavigationPanel::updateNetwork() {
@@ -337,6 +345,17 @@ void NavigationPanel::onSnapshot(const app::AppSnapshot& s) {
       break;
     case control::WallContact::TopOfBeat: wall_contact_->setText(tr("wall: touching at the top of the beat")); break;
     case control::WallContact::AllBeat: wall_contact_->setText(tr("wall: touching all beat")); break;
+  }
+  if (std::isfinite(nav.knob_dead_zone_deg) && std::isfinite(nav.bending_length_mm)) {
+    maps_->setText(tr("maps: knob dead zone %1°, k3 %2, play %3°, L %4 mm (%5 knob pairs, %6 chord looks)")
+                       .arg(nav.knob_dead_zone_deg, 0, 'f', 1)
+                       .arg(nav.knob_k3, 0, 'f', 3)
+                       .arg(nav.knob_gap_deg, 0, 'f', 1)
+                       .arg(nav.bending_length_mm, 0, 'f', 1)
+                       .arg(nav.knob_look_pairs)
+                       .arg(static_cast<qulonglong>(nav.length_looks)));
+  } else {
+    maps_->clear();
   }
   // An automatic navigation started from elsewhere (the demo, the tour, a network target) is
   // timed and tracked like one started from this panel's button.

@@ -198,6 +198,17 @@ Navigator::Navigator(const NavigatorParams& params, const model::CatheterParams&
   validate(params_);
   model::validateCatheterParams(catheter_);
   status_.heart_period_s = 60.0 / params_.heart_rate_bpm;
+  reportIdentified();
+}
+
+void Navigator::reportIdentified() {
+  const KnobParams& k = maps_.knob().params();
+  status_.knob_dead_zone_deg = k.dead_zone_deg;
+  status_.knob_k3 = k.backlash_factor_k3;
+  status_.knob_gap_deg = k.min_backlash_deg;
+  status_.bending_length_mm = catheter_.bending_length_mm;
+  status_.knob_look_pairs = knob_play_id_ ? knob_play_id_->informativePairs() : 0;
+  status_.length_looks = length_id_ ? length_id_->samples() : 0;
 }
 
 // ---- operator requests ----------------------------------------------------------------------
@@ -1289,6 +1300,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
     const double L = length_id_->lengthMm();
     if (std::isfinite(L)) catheter_.bending_length_mm = L;
   }
+  reportIdentified();
   if (!plane_known_ && probes_ < kMaxProbes && std::abs(model::kHalfPi - q->theta3_rad) < params_.straight_shaft_deg * kDegToRad) {
     return probeMove();
   }

@@ -77,6 +77,19 @@ TEST(Navigator, CathNavReachesAReferenceTargetAndHolds) {
   EXPECT_EQ(lab.moves().size(), moves);
 }
 
+TEST(Navigator, TheStatusReportsTheMapsItPlansOn_ConfiguredUntilIdentified) {
+  FakeCathLab lab;
+  NavigatorParams p = navtest::navParams(ControllerKind::CathNav);
+  p.actuation.knob.dead_zone_deg = 12.5;  // not the fake lab's: only the status is under test
+  Navigator nav(p, FakeCathLab::catheter(), lab.robot(), FakeCathLab::calibration());
+  EXPECT_EQ(nav.status().knob_dead_zone_deg, 12.5);
+  EXPECT_EQ(nav.status().knob_k3, p.actuation.knob.backlash_factor_k3);
+  EXPECT_EQ(nav.status().knob_gap_deg, p.actuation.knob.min_backlash_deg);
+  EXPECT_EQ(nav.status().bending_length_mm, FakeCathLab::catheter().bending_length_mm);
+  EXPECT_EQ(nav.status().knob_look_pairs, 0);
+  EXPECT_EQ(nav.status().length_looks, 0u);
+}
+
 TEST(Navigator, CathNavKeepsTheHeartPeriodItMeasuredWhileTheNewlyPlacedCoilHidesIt) {
   // The coil beats at 90 bpm, the config's prior is 80 bpm. Placed on the target, it makes a
   // step the period search cannot see past for a few seconds; the first decisions of the task

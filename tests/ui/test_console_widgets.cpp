@@ -171,6 +171,19 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   // The landmark lies on the wall: the panel says how the tip touches it, from the beat's band.
   EXPECT_TRUE(window_->navigationPanel()->wallContactText().startsWith(QStringLiteral("wall: ")))
       << window_->navigationPanel()->wallContactText().toStdString();
+  // The maps it planned on: the shipped config's dead zone (10°) unless the search moved it, and
+  // the chord looks the bending-length identifier took on the way (navigating, not touching).
+  // The panel shows the status of its last refresh: wait (bounded) for one after the snapshot.
+  const auto mapsShown = [&](const control::NavStatus& n) {
+    const QString maps = window_->navigationPanel()->mapsText();
+    return maps.startsWith(QStringLiteral("maps: knob dead zone %1°").arg(n.knob_dead_zone_deg, 0, 'f', 1)) &&
+           maps.contains(QStringLiteral("%1 chord looks").arg(static_cast<qulonglong>(n.length_looks)));
+  };
+  EXPECT_TRUE(QTest::qWaitFor([&] { return mapsShown(snap().control.nav); }, 2000))
+      << window_->navigationPanel()->mapsText().toStdString();
+  const control::NavStatus nav_now = snap().control.nav;
+  EXPECT_NEAR(nav_now.knob_dead_zone_deg, 10.0, 6.0 + 1e-9) << "within the shipped search";
+  EXPECT_GT(nav_now.length_looks, 0u);
 
   // Plots: the distance at the tracker rate, the estimate's θ2/θ3, and δq_a vs δq_d per move.
   const PlotsPanel* plots = window_->plotsPanel();

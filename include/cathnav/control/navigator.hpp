@@ -173,6 +173,14 @@ struct NavStatus {
   double contact_level_mm = kNaN;
   WallContact wall_contact = WallContact::Unknown;
   double wall_clearance_mm = kNaN;  ///< Clear: how far the beat's top stays short of the touch level
+  /// What the handle maps and the model use now: the configured values until the identifiers
+  /// (KnobPlayIdentifier, BendingLengthIdentifier) have enough looks, then theirs.
+  double knob_dead_zone_deg = kNaN;
+  double knob_k3 = kNaN;
+  double knob_gap_deg = kNaN;                   ///< the play band at zero bend (min_backlash_deg)
+  double bending_length_mm = kNaN;
+  int knob_look_pairs = 0;                      ///< look pairs the knob identifier has charged
+  std::size_t length_looks = 0;                 ///< looks the bending-length identifier holds
   std::string message;                          ///< last notable event, for the operator
 };
 
@@ -274,6 +282,7 @@ class Navigator {
                                                    const Eigen::Vector3d& tip_axis_F = Eigen::Vector3d::Zero());
   model::ShaftJoints onMapBranch(model::ShaftJoints q) const;
   void identify(const model::ShaftJoints& q_measured);
+  void reportIdentified();  ///< the maps' and model's current parameters into status_
   MotionCommand cathnavMove(const model::ShaftJoints& q_a, const Eigen::Vector3d& tip_F, const Eigen::Vector3d& p_d_F,
                             double now_s);
   MotionCommand recoveryMove(double now_s);

@@ -33,6 +33,8 @@ class NavigationPanel : public QWidget {
   QString messageText() const;
   /// The wall target's contact as the navigator's last look measured it ("" when none).
   QString wallContactText() const;
+  /// The handle maps' and model's parameters the navigator uses now, identified or configured.
+  QString mapsText() const;
   double stopwatchSeconds() const;
   bool stopwatchRunning() const { return stopwatch_running_; }
   int progressPercent() const;
@@ -69,6 +71,7 @@ class NavigationPanel : public QWidget {
   QLabel* message_ = nullptr;
   QLabel* distance_ = nullptr;
   QLabel* wall_contact_ = nullptr;
+  QLabel* maps_ = nullptr;
   QLabel* target_label_ = nullptr;
   QProgressBar* progress_ = nullptr;
   QLabel* stopwatch_ = nullptr;

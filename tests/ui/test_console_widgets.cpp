@@ -23,6 +23,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sanitizer_scale.hpp"
+
 #include "cathnav/config/app_config.hpp"
 #include "cathnav/session/analysis.hpp"
 #include "cathnav/ui/calibration_wizard.hpp"
@@ -168,9 +170,21 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   EXPECT_FALSE(window_->navigationPanel()->stopwatchRunning());
   EXPECT_GT(window_->navigationPanel()->stopwatchSeconds(), 0.1);
   EXPECT_EQ(window_->navigationPanel()->progressPercent(), 100);
-  // The landmark lies on the wall: the panel says how the tip touches it, from the beat's band.
-  EXPECT_TRUE(window_->navigationPanel()->wallContactText().startsWith(QStringLiteral("wall: ")))
-      << window_->navigationPanel()->wallContactText().toStdString();
+  // The landmark lies on the wall: the panel says how the tip touches it, from the beat's band
+  // of the arriving look. Under a sanitizer on a loaded machine a look can get too few frames
+  // with the reference coil for a band (one CI run, ASan); the navigator then has no contact
+  // reading, and the panel says nothing rather than guess.
+  const control::NavStatus at_hold = snap().control.nav;
+  if (at_hold.wall_contact == control::WallContact::Unknown) {
+    EXPECT_TRUE(test_scale::kSanitizedBuild) << "no band measured by the arriving look: " << at_hold.message;
+    EXPECT_TRUE(QTest::qWaitFor([&] { return window_->navigationPanel()->wallContactText().isEmpty(); }, 2000))
+        << window_->navigationPanel()->wallContactText().toStdString();
+  } else {
+    EXPECT_TRUE(QTest::qWaitFor(
+        [&] { return window_->navigationPanel()->wallContactText().startsWith(QStringLiteral("wall: ")); }, 2000))
+        << control::wallContactName(at_hold.wall_contact) << ": "
+        << window_->navigationPanel()->wallContactText().toStdString();
+  }
   // The maps it planned on: the shipped config's dead zone (10°) unless the search moved it, and
   // the chord looks the bending-length identifier took on the way (navigating, not touching).
   // The panel shows the status of its last refresh: wait (bounded) for one after the snapshot.

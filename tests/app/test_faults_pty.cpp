@@ -11,6 +11,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "sanitizer_scale.hpp"
+
 #include "pty_stack_support.hpp"
 
 using namespace cathnav;
@@ -71,7 +73,14 @@ TEST(FaultsPty, WhenTheVxmFreezes_TheMoveIsKilledAtItsDeadlineAndTheRobotFaultsU
   ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Fault; }, 15.0)) << s.logText();
   const double t_fault = s.clock.now_s();
   const auto a = s.snap();
-  EXPECT_THAT(a.control.safety_reason, HasSubstr("VXM silent past the expected completion"));
+  if (a.control.safety_reason.find("VXM thread silent") != std::string::npos) {
+    // The control thread's backstop (a margin later) caught the frozen VXM before the VXM
+    // thread's own deadline did: the VXM thread itself was held up. Seen once in the TSan stage
+    // of a clean-clone run; the kill still has to come within the bound below.
+    EXPECT_TRUE(test_scale::kSanitizedBuild) << a.control.safety_reason;
+  } else {
+    EXPECT_THAT(a.control.safety_reason, HasSubstr("VXM silent past the expected completion"));
+  }
   EXPECT_TRUE(s.logHas(EventCode::RobotCompletionTimeout));
   // The driver's own deadline (expected × (1 + fraction) + margin) plus the kill's time-out bound
   // the wait: the fault came no later than that after the move started.

@@ -170,14 +170,14 @@ void ControlThread::applyOperator(double now) {
     std::swap(op, operator_);
   }
   if (op.stop) {
-    nav_.stop();
+    navStop(now);
     stop_reason_ = "STOP pressed (" + op.stop_source + "): press Resume or start a new task";
     if (sink_) sink_->userAction(now, SessionAction::kStop, op.stop_source);
   }
   if (op.ack) {
     if (sink_) sink_->userAction(now, SessionAction::kAcknowledge, fault_reason_);
     if (!fault_) {
-      nav_.acknowledge();  // a stalled or stopped navigator goes back to Idle
+      navAcknowledge(now);  // a stalled or stopped navigator goes back to Idle
     } else {
       const auto ts = tracker_status_.latest();
       const auto rs = robot_state_.latest();
@@ -193,7 +193,7 @@ void ControlThread::applyOperator(double now) {
                  "fault acknowledged: " + fault_reason_ + (fault_robot_related_ ? " (home the robot before it moves)" : ""));
         fault_reason_.clear();
         vxm_.acknowledgeFault();
-        nav_.acknowledge();
+        navAcknowledge(now);
         tip_check_.reset();
         following_.reset();
         timing_.reset();
@@ -217,7 +217,7 @@ void ControlThread::applyOperator(double now) {
       interlock_.release(HaltReason::QualityStop);
       interlock_.release(HaltReason::SafetyPause);
       logEvent(EventSeverity::Info, EventSource::Operator, EventCode::ResumeRequested, "resumed");
-      if (was_halted) reengage();
+      if (was_halted) reengage(now);
     }
   }
   if (op.homing) {
@@ -246,38 +246,63 @@ void ControlThread::applyOperator(double now) {
       interlock_.release(HaltReason::SafetyPause);
       last_task_ = r;
     }
-    nav_.request(r);
+    navRequest(now, r);
   }
 }
 
-void ControlThread::reengage() {
-  if (last_task_) nav_.request(*last_task_);
+void ControlThread::reengage(double now) {
+  if (last_task_) navRequest(now, *last_task_);
+}
+
+// Every call into the navigator goes through these three and is recorded as it is made: the
+// operator's rows (estop, acknowledge, nav_request) say what was asked, and not every request is
+// passed on (refused in Fault), while pauses, faults and quality stops stop the navigator and a
+// resume re-engages it without the operator asking the navigator anything. The replay feeds the
+// navigator these rows, not the operator's (session_cycle.hpp).
+void ControlThread::recordNavigatorCall(double now, const char* action, const std::string& detail) {
+  if (!sink_ || !sink_->active()) return;
+  // A call made after this cycle's step takes effect at the next one: the replay must apply it
+  // after the step of the cycle with the same t_s, not before.
+  sink_->userAction(now, stepped_ ? std::string(action) + SessionAction::kAfterStepSuffix : std::string(action), detail);
+}
+
+void ControlThread::navStop(double now) {
+  nav_.stop();
+  recordNavigatorCall(now, SessionAction::kNavigatorStop, "");
+}
+
+void ControlThread::navAcknowledge(double now) {
+  nav_.acknowledge();
+  recordNavigatorCall(now, SessionAction::kNavigatorAcknowledge, "");
+}
+
+void ControlThread::navRequest(double now, const NavRequest& r) {
+  nav_.request(r);
+  recordNavigatorCall(now, SessionAction::kNavigatorRequest, encodeNavRequest(r));
 }
 
 // ---- safety -----------------------------------------------------------------------------------
 
 void ControlThread::enterFault(double now, EventCode code, const std::string& reason, bool robot_related) {
-  (void)now;
   if (fault_) return;  // the first cause is the one to act on; later ones are in the log
   fault_ = true;
   fault_reason_ = reason;
   fault_robot_related_ = robot_related;
   fault_code_ = code;
   interlock_.engage(HaltReason::Fault);
-  nav_.stop();
+  navStop(now);
   logEvent(EventSeverity::Fault, EventSource::Safety, code, reason);
   logEvent(EventSeverity::Fault, EventSource::Safety, EventCode::FaultRaised,
            "FAULT: " + reason + (robot_related ? " — acknowledge, then home the robot" : " — fix the cause, then acknowledge"));
 }
 
 void ControlThread::enterPause(double now, EventCode code, const std::string& reason) {
-  (void)now;
   paused_ = true;
   interlock_.engage(HaltReason::SafetyPause);
   const control::NavState s = nav_.status().state;
   const bool active = control::navStateAllowsMotion(s) || s == control::NavState::Initializing;
   if (active) {
-    nav_.stop();
+    navStop(now);
     // Automatic navigation never restarts by itself: the operator decides (issue 5).
     if (nav_.mode() == control::NavMode::Automatic) awaiting_reason_ = reason;
     interrupted_task_ = true;
@@ -295,16 +320,15 @@ void ControlThread::leavePauseIfClear(double now) {
   }
   interlock_.release(HaltReason::SafetyPause);
   logEvent(EventSeverity::Info, EventSource::Safety, EventCode::SensorRecovered, "cleared: motion resumes");
-  if (interrupted_task_) reengage();
+  if (interrupted_task_) reengage(now);
   interrupted_task_ = false;
 }
 
 void ControlThread::enterQualityStop(double now, const std::string& reason) {
-  (void)now;
   if (!stop_reason_.empty()) return;
   stop_reason_ = reason + " — press Resume when tracking is good again";
   interlock_.engage(HaltReason::QualityStop);
-  nav_.stop();
+  navStop(now);
   logEvent(EventSeverity::Warning, EventSource::Safety, EventCode::SensorDegraded, reason);
 }
 
@@ -499,6 +523,7 @@ void ControlThread::stepNavigator(double now, const PoseFrame* frame, const Robo
   }
   control::MotionCommand cmd;
   try {
+    stepped_ = true;
     cmd = nav_.step(tf, rs, now);
   } catch (const std::exception& e) {
     enterFault(now, EventCode::NavigatorMessage, std::string("navigator failed: ") + e.what(), false);
@@ -523,7 +548,7 @@ void ControlThread::stepNavigator(double now, const PoseFrame* frame, const Robo
         dropped_locally_id_ = id;
         // A navigator that plans moves the robot will not make would take them for a stall:
         // halted motion means a stopped navigator.
-        nav_.stop();
+        navStop(now);
         break;
       }
       if (status_.speed_scale < 1.0) {
@@ -546,17 +571,21 @@ void ControlThread::stepNavigator(double now, const PoseFrame* frame, const Robo
     }
   }
 
-  const control::NavStatus& ns = nav_.status();
-  if (ns.message != last_nav_message_ || ns.state != last_nav_state_) {
+  if (nav_.status().state == control::NavState::Fault && !fault_) {
+    enterFault(now, EventCode::NavigatorMessage, "navigator: " + nav_.status().message, false);
+  }
+  // The state is recorded after every call of the cycle, the ones after the step included: the
+  // replay looks at it at the same point.
+  const control::NavStatus ns = nav_.status();
+  // The first cycle records the state it starts in, as the cycle path (NavigationCycle) does.
+  if (!nav_state_recorded_ || ns.message != last_nav_message_ || ns.state != last_nav_state_) {
+    nav_state_recorded_ = true;
     if (ns.message != last_nav_message_ && !ns.message.empty()) {
       logEvent(EventSeverity::Info, EventSource::Control, EventCode::NavigatorMessage, ns.message);
     }
     if (sink_) sink_->navigatorState(now, control::navStateName(ns.state), ns.message);
     last_nav_message_ = ns.message;
     last_nav_state_ = ns.state;
-  }
-  if (ns.state == control::NavState::Fault && !fault_) {
-    enterFault(now, EventCode::NavigatorMessage, "navigator: " + ns.message, false);
   }
 }
 
@@ -589,6 +618,7 @@ void ControlThread::checkTiming(double now, bool fresh_frame) {
 
 void ControlThread::cycle(const std::optional<Stamped<PoseFrame>>& fresh) {
   const double now = clock_.now_s();
+  stepped_ = false;
   bool fresh_frame = false;
   if (fresh && fresh->sequence > last_frame_seq_) {
     if (last_frame_seq_ != 0 && fresh->sequence > last_frame_seq_ + 1) status_.frames_missed += fresh->sequence - last_frame_seq_ - 1;

@@ -76,6 +76,10 @@ std::string describe(const std::vector<Decision>& ds) {
   return s;
 }
 
+bool endsWith(const std::string& s, const std::string& tail) {
+  return s.size() > tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
 bool sameValue(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
 /// Calls f(column name, recorded, replayed) for every number of a control_cycles row.
@@ -209,10 +213,48 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
   }
 
   NavigationCycle nav(cfg, kind, calibration);
+  // The navigator's operator calls. Sessions recorded by the threads hold every call the control
+  // loop made (navigator.*), some after the step of their cycle; the operator's own rows there
+  // include requests that were refused and miss the pauses and faults that stopped the navigator.
+  // Other sessions (the cycle path, older recordings) hold only the operator's rows, each applied
+  // before the step of its cycle.
+  const bool navigator_rows = std::any_of(actions.begin(), actions.end(), [](const session::UserActionRecord& a) {
+    return a.action.rfind("navigator.", 0) == 0;
+  });
+  const std::string after_suffix = SessionAction::kAfterStepSuffix;
+  std::vector<const session::UserActionRecord*> before_step, after_step;
+  for (const auto& a : actions) {
+    if (!navigator_rows) {
+      before_step.push_back(&a);
+    } else if (endsWith(a.action, after_suffix)) {
+      after_step.push_back(&a);
+    } else {
+      before_step.push_back(&a);
+    }
+  }
+  auto applyCall = [&](const session::UserActionRecord& a) {
+    std::string name = a.action;
+    if (endsWith(name, after_suffix)) name.resize(name.size() - after_suffix.size());
+    const bool request = navigator_rows ? name == SessionAction::kNavigatorRequest : name == SessionAction::kNavRequest;
+    const bool stop = navigator_rows ? name == SessionAction::kNavigatorStop : name == SessionAction::kStop;
+    const bool ack = navigator_rows ? name == SessionAction::kNavigatorAcknowledge : name == SessionAction::kAcknowledge;
+    if (request) {
+      try {
+        nav.request(decodeNavRequest(a.detail));
+      } catch (const std::invalid_argument& e) {
+        if (rep.unreadable_requests++ == 0) rep.first_unreadable_request = e.what();
+      }
+    } else if (stop) {
+      nav.stop();
+    } else if (ack) {
+      nav.acknowledge();
+    }
+  };
   std::unordered_map<std::int64_t, std::size_t> frame_index;  // frame number → latest row so far
-  std::size_t fi = 0, ai = 0, ci = 0;
+  std::size_t fi = 0, ai = 0, bi = 0, ci = 0;
   std::vector<Decision> recorded_moves, replayed_moves;
   std::vector<session::NavigatorStateRecord> replayed_states;
+  std::optional<std::pair<std::string, std::string>> last_state;  // state name, message
   for (std::size_t i = 0; i < slots.size(); ++i) {
     const Slot& slot = slots[i];
     for (; fi < frames.size() && frames[fi].t_s <= slot.t_s; ++fi) frame_index[frames[fi].frame_number] = fi;
@@ -225,22 +267,10 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
       }
     }
 
-    for (; ai < actions.size() && actions[ai].t_s <= slot.t_s; ++ai) {
-      const session::UserActionRecord& a = actions[ai];
-      if (a.action == SessionAction::kNavRequest) {
-        try {
-          nav.request(decodeNavRequest(a.detail));
-        } catch (const std::invalid_argument& e) {
-          if (rep.unreadable_requests++ == 0) rep.first_unreadable_request = e.what();
-        }
-      } else if (a.action == SessionAction::kStop) {
-        nav.stop();
-      } else if (a.action == SessionAction::kAcknowledge) {
-        nav.acknowledge();
-      }
-    }
+    for (; ai < before_step.size() && before_step[ai]->t_s <= slot.t_s; ++ai) applyCall(*before_step[ai]);
     const control::RobotState robot = inputs.at(slot.t_s, nav.lastIssuedId());
     const CycleOutput out = nav.cycle(frame, robot, slot.t_s);
+    for (; bi < after_step.size() && after_step[bi]->t_s <= slot.t_s; ++bi) applyCall(*after_step[bi]);
 
     // Decisions: the recorded rows from this cycle's time up to the next cycle's.
     std::vector<Decision> rec_d, rep_d;
@@ -278,9 +308,15 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
         if (std::isfinite(dd)) rep.max_delta_q_d_difference(j) = std::max(rep.max_delta_q_d_difference(j), dd);
       }
     }
-    if (out.state_changed) {
+    // The state after the cycle's calls, as the threads record it (a call after the step, such as
+    // a stop for a move the robot would not make, is part of the cycle's outcome).
+    {
       const control::NavStatus& st = nav.navigator().status();
-      replayed_states.push_back({slot.t_s, control::navStateName(st.state), st.message});
+      const std::string state = control::navStateName(st.state);
+      if (!last_state || last_state->first != state || last_state->second != st.message) {
+        replayed_states.push_back({slot.t_s, state, st.message});
+        last_state = std::make_pair(state, st.message);
+      }
     }
   }
   // Recorded decisions after the last cycle (none for a session recorded by the cycle path).

@@ -99,10 +99,76 @@ TEST(EndToEndPtyRecording, ALiveSessionHasTheNavigatorsRowsAndReplaysThroughTheS
   EXPECT_EQ(rep.replayed_moves, rep.recorded_moves);
   EXPECT_EQ(rep.differing_decisions, 0u) << (rep.first_difference ? rep.first_difference->recorded + " vs " + rep.first_difference->replayed : "");
   EXPECT_EQ(rep.differing_cycle_rows, 0u) << (rep.first_cycle_difference ? rep.first_cycle_difference->field : "");
+  EXPECT_EQ(rep.differing_states, 0u);
   std::printf("live replay: %llu cycles, %llu differing rows (first: %s), %llu/%llu moves, %llu differing decisions\n",
               static_cast<unsigned long long>(rep.cycles), static_cast<unsigned long long>(rep.differing_cycle_rows),
               rep.first_cycle_difference ? rep.first_cycle_difference->field.c_str() : "-",
               static_cast<unsigned long long>(rep.replayed_moves), static_cast<unsigned long long>(rep.recorded_moves),
               static_cast<unsigned long long>(rep.differing_decisions));
+  std::filesystem::remove(path);
+}
+
+// The calls the control loop makes on the navigator without the operator asking the navigator
+// anything: a pause (the tip coil missing) stops it, the resume re-engages the task, a request
+// made during the pause is refused and never reaches it, STOP and a second resume. The replay
+// must make the same calls at the same cycles: before the threads recorded these calls it took
+// the operator's rows for them, and a session with a pause replayed with 33 differing decisions
+// (a clean-clone CI run, a stale-frame pause from machine load).
+TEST(EndToEndPtyRecording, PausesRefusedRequestsStopAndResumesReplayThroughTheSameNavigator) {
+  const std::string path = "/tmp/cathnav-live-replay-pause-" + std::to_string(::getpid()) + ".session";
+  std::filesystem::remove(path);
+  {
+    PtyStack s({}, path);
+    ASSERT_TRUE(waitUntil([&] { return s.ready(); }, 10.0)) << s.logText();
+    s.navigateTo("high_ra");
+    int resumes = 0;  // stale-frame pauses from machine load, resumed as the other tests do
+    ASSERT_TRUE(waitUntil([&] {
+      resumeAfterStaleFramePause(s, resumes);
+      return s.snap().robot.moves_completed >= 1;
+    }, 20.0)) << s.logText();
+    // The pause: the tip coil is missing for 0.6 s.
+    const double t0 = s.clock.now_s();
+    s.lab.sensorMissing(sim::SensorSlot::Tip, t0, t0 + 0.6);
+    ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::AwaitingResume; }, 3.0)) << s.logText();
+    // A request while the coil is still missing is refused by the control loop.
+    if (s.clock.now_s() < t0 + 0.5) {
+      s.navigateTo("high_ra");
+      ASSERT_TRUE(waitUntil([&] { return s.logText().find("request refused: still") != std::string::npos; }, 1.0)) << s.logText();
+    }
+    ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety_reason.find("press Resume") != std::string::npos; }, 3.0))
+        << s.logText();
+    const std::uint64_t moves = s.snap().robot.moves_completed;
+    s.stack->resume();
+    ASSERT_TRUE(waitUntil([&] {
+      resumeAfterStaleFramePause(s, resumes);
+      return s.snap().robot.moves_completed > moves;
+    }, 20.0)) << s.logText();
+    s.stack->stop("test");
+    ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Stopped; }, 2.0)) << s.logText();
+    const std::uint64_t moves2 = s.snap().robot.moves_completed;
+    s.stack->resume();
+    ASSERT_TRUE(waitUntil([&] {
+      resumeAfterStaleFramePause(s, resumes);
+      return s.snap().robot.moves_completed > moves2;
+    }, 20.0)) << s.logText();
+    s.stack->shutdown();
+  }
+  session::SessionReader reader(path);
+  std::size_t stops = 0, requests = 0;
+  for (const auto& a : reader.userActions()) {
+    stops += a.action == SessionAction::kNavigatorStop ? 1 : 0;
+    requests += a.action == SessionAction::kNavigatorRequest ? 1 : 0;
+  }
+  EXPECT_GE(stops, 2u) << "the pause and STOP stopped the navigator";
+  EXPECT_GE(requests, 4u) << "mode, goal, and the re-engagement after each resume";
+
+  const ReplayReport rep = replaySession(path);
+  EXPECT_TRUE(rep.exact_inputs);
+  EXPECT_GT(rep.recorded_moves, 2u);
+  EXPECT_EQ(rep.replayed_moves, rep.recorded_moves);
+  EXPECT_EQ(rep.differing_decisions, 0u) << (rep.first_difference ? rep.first_difference->recorded + " vs " + rep.first_difference->replayed : "");
+  EXPECT_EQ(rep.differing_cycle_rows, 0u) << (rep.first_cycle_difference ? rep.first_cycle_difference->field : "");
+  EXPECT_EQ(rep.differing_states, 0u);
+  EXPECT_EQ(rep.recorded_states, rep.replayed_states);
   std::filesystem::remove(path);
 }

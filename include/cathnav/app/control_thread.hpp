@@ -103,7 +103,12 @@ class ControlThread {
   void enterPause(double now, EventCode code, const std::string& reason);
   void enterQualityStop(double now, const std::string& reason);
   void leavePauseIfClear(double now);
-  void reengage();
+  void reengage(double now);
+  // The navigator's operator calls, each recorded for the replay (recordNavigatorCall).
+  void navStop(double now);
+  void navAcknowledge(double now);
+  void navRequest(double now, const NavRequest& r);
+  void recordNavigatorCall(double now, const char* action, const std::string& detail);
   void readEncoder(double now);
   void checkFollowingError(double now, const RobotState& robot);
   void stepNavigator(double now, const PoseFrame* frame, const RobotState& robot);
@@ -139,6 +144,7 @@ class ControlThread {
   std::uint64_t last_frame_seq_ = 0;
   std::optional<PoseFrame> last_frame_;
   bool fresh_frame_this_cycle_ = false;
+  bool stepped_ = false;  // this cycle's navigator step has run: calls now act from the next one
   std::string fault_reason_;
   bool fault_ = false;
   bool fault_robot_related_ = false;
@@ -159,6 +165,7 @@ class ControlThread {
   bool encoder_zeroed_ = false;
   std::string last_nav_message_;
   control::NavState last_nav_state_ = control::NavState::Idle;
+  bool nav_state_recorded_ = false;
   std::uint64_t forwarded_events_ = 0;
   double last_overrun_warning_s_ = -1e300;
 

@@ -23,7 +23,11 @@
 //   * `faults` with source "robot_state", code "fault" / "fault_cleared": the fault flag the
 //     navigator was handed (source "robot" rows are events of the robot thread);
 //   * `user_actions` "nav_request" (detail = encodeNavRequest), "estop", "acknowledge": the
-//     operator calls, applied before the step of the cycle at the same t_s;
+//     operator calls, applied before the step of the cycle at the same t_s. Sessions recorded by
+//     the threads also have "navigator.request" / "navigator.stop" / "navigator.acknowledge":
+//     every call the control loop made on the navigator (refused requests are not among them;
+//     pauses, faults, quality stops and re-engagements after a resume are), the "@after_step"
+//     ones after the step of their cycle. Where present, only these feed the replay;
 //   * `control_cycles`: one row per step (its t_s and frame_number drive the replay);
 //   * meta `control.frame_watchdog_s` and `control.frame_watchdog_armed_s` (sessions recorded
 //     by the threads): the navigator was handed a frame without valid poses whenever the frame
@@ -63,6 +67,13 @@ namespace SessionAction {
 inline constexpr const char* kNavRequest = "nav_request";
 inline constexpr const char* kStop = "estop";            ///< the name ControlThread records too
 inline constexpr const char* kAcknowledge = "acknowledge";
+/// What the threads' control loop actually called on the navigator (ControlThread): where a
+/// session has these rows they alone drive the replay's navigator, and the three rows above are
+/// the operator's log. A name with kAfterStepSuffix was called after the step of its cycle.
+inline constexpr const char* kNavigatorStop = "navigator.stop";
+inline constexpr const char* kNavigatorAcknowledge = "navigator.acknowledge";
+inline constexpr const char* kNavigatorRequest = "navigator.request";  ///< detail = encodeNavRequest
+inline constexpr const char* kAfterStepSuffix = "@after_step";
 }  // namespace SessionAction
 
 /// One line of text, doubles to 17 significant digits (they parse back to the same value), e.g.

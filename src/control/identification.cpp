@@ -239,7 +239,7 @@ double BendingLengthIdentifier::lengthMm() const {
 
 KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial_knob_deg,
                                        MotionDirection initial_direction, Params params)
-    : params_(params), nominal_dead_zone_deg_(nominal.dead_zone_deg), last_knob_deg_(initial_knob_deg) {
+    : params_(params), last_knob_deg_(initial_knob_deg) {
   if (!(params_.k3_min >= 0.0 && params_.k3_max <= 1.0 && params_.k3_min <= params_.k3_max && params_.k3_step > 0.0)) {
     throw std::invalid_argument("KnobPlayIdentifier: the k3 grid must lie in [0, 1] with a positive step");
   }
@@ -269,6 +269,7 @@ KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial
         k3_.push_back(p.backlash_factor_k3);
         min_backlash_.push_back(gap0);
         dead_zone_.push_back(p.dead_zone_deg);
+        nominal_dead_zone_.push_back(dz == 0.0 ? 1 : 0);
         replicas_.emplace_back(p, initial_knob_deg, initial_direction);
       }
     }
@@ -300,17 +301,18 @@ void KnobPlayIdentifier::addLook(double deflection_deg) {
   last_look_deg_ = deflection_deg;
   knob_travel_since_look_deg_ = 0.0;
   have_look_ = true;
+  best_ = chooseBest();  // the sums change only here
 }
 
-std::size_t KnobPlayIdentifier::best() const {
+std::size_t KnobPlayIdentifier::chooseBest() const {
   std::size_t b = 0, b_nominal = error_sum_deg_.size();
   for (std::size_t i = 0; i < error_sum_deg_.size(); ++i) {
     if (error_sum_deg_[i] < error_sum_deg_[b]) b = i;
-    if (dead_zone_[i] == nominal_dead_zone_deg_ && (b_nominal == error_sum_deg_.size() || error_sum_deg_[i] < error_sum_deg_[b_nominal])) {
+    if (nominal_dead_zone_[i] && (b_nominal == error_sum_deg_.size() || error_sum_deg_[i] < error_sum_deg_[b_nominal])) {
       b_nominal = i;
     }
   }
-  if (b_nominal < error_sum_deg_.size() && dead_zone_[b] != nominal_dead_zone_deg_ &&
+  if (b_nominal < error_sum_deg_.size() && !nominal_dead_zone_[b] &&
       error_sum_deg_[b_nominal] - error_sum_deg_[b] < params_.dead_zone_margin_deg * pairs_) {
     return b_nominal;
   }
@@ -318,15 +320,15 @@ std::size_t KnobPlayIdentifier::best() const {
 }
 
 double KnobPlayIdentifier::k3() const {
-  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : k3_[best()];
+  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : k3_[best_];
 }
 
 double KnobPlayIdentifier::minBacklashDeg() const {
-  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : min_backlash_[best()];
+  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : min_backlash_[best_];
 }
 
 double KnobPlayIdentifier::deadZoneDeg() const {
-  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : dead_zone_[best()];
+  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : dead_zone_[best_];
 }
 
 double KnobPlayIdentifier::meanError(std::size_t i) const {

@@ -205,15 +205,15 @@ class KnobPlayIdentifier {
 
  private:
   Params params_;
-  std::size_t best() const;
+  std::size_t chooseBest() const;
   std::vector<double> k3_;
   std::vector<double> min_backlash_;
   std::vector<double> dead_zone_;
-  double nominal_dead_zone_deg_ = 0.0;
+  std::vector<char> nominal_dead_zone_;   ///< the candidate has the nominal θ0 (offset 0)
+  std::size_t best_ = 0;                  ///< chooseBest() as of the last look
   std::vector<DeflectionMap> replicas_;
   std::vector<double> at_last_look_deg_;  ///< each replica's deflection at the previous look
   std::vector<double> error_sum_deg_;
-  double knob_at_last_look_deg_ = 0.0;
   double knob_travel_since_look_deg_ = 0.0;
   double last_knob_deg_ = 0.0;
   double last_look_deg_ = 0.0;

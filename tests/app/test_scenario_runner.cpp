@@ -38,6 +38,7 @@ class DeflectionScenario : public ::testing::Test {
   static constexpr int kStepsPerCycle = 6;  // 45° knob in 15° steps, out and back
 
   static void SetUpTestSuite() {
+    progress_calls_ = 0;  // the suite is set up again on each --gtest_repeat
     dir_ = std::make_unique<ScratchDir>();
     path_ = dir_->file("deflection.cathnav");
     ScenarioRunOptions o;

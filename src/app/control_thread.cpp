@@ -92,6 +92,9 @@ void ControlThread::arm() {
     sink_->push(session::MetaRecord{kMetaFrameWatchdogPeriod, b});
     std::snprintf(b, sizeof b, "%.17g", now);
     sink_->push(session::MetaRecord{kMetaFrameWatchdogArmed, b});
+    // Every call on the navigator is recorded from here on (recordNavigatorCall): the replay
+    // takes those rows, not the operator's, even in a session where none was made.
+    sink_->push(session::MetaRecord{kMetaNavigatorCalls, "1"});
   }
 }
 

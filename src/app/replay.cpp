@@ -218,9 +218,11 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
   // include requests that were refused and miss the pauses and faults that stopped the navigator.
   // Other sessions (the cycle path, older recordings) hold only the operator's rows, each applied
   // before the step of its cycle.
-  const bool navigator_rows = std::any_of(actions.begin(), actions.end(), [](const session::UserActionRecord& a) {
-    return a.action.rfind("navigator.", 0) == 0;
-  });
+  // (A segment copied from the threads' records from its start has the rows but not the meta.)
+  const bool navigator_rows =
+      metaOr(kMetaNavigatorCalls) == "1" || std::any_of(actions.begin(), actions.end(), [](const session::UserActionRecord& a) {
+        return a.action.rfind("navigator.", 0) == 0;
+      });
   const std::string after_suffix = SessionAction::kAfterStepSuffix;
   std::vector<const session::UserActionRecord*> before_step, after_step;
   for (const auto& a : actions) {

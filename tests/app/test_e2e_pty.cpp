@@ -161,6 +161,9 @@ TEST(EndToEndPtyRecording, PausesRefusedRequestsStopAndResumesReplayThroughTheSa
   }
   EXPECT_GE(stops, 2u) << "the pause and STOP stopped the navigator";
   EXPECT_GE(requests, 4u) << "mode, goal, and the re-engagement after each resume";
+  const auto meta = reader.meta();
+  ASSERT_TRUE(meta.count(kMetaNavigatorCalls));
+  EXPECT_EQ(meta.at(kMetaNavigatorCalls), "1");
 
   const ReplayReport rep = replaySession(path);
   EXPECT_TRUE(rep.exact_inputs);

@@ -62,6 +62,8 @@ control::TrackerFrame navigatorFrame(const session::TrackerFrameRecord& record);
 
 inline constexpr const char* kMetaFrameWatchdogPeriod = "control.frame_watchdog_s";
 inline constexpr const char* kMetaFrameWatchdogArmed = "control.frame_watchdog_armed_s";
+/// "1" in sessions whose control loop records its navigator calls (SessionAction::kNavigator*).
+inline constexpr const char* kMetaNavigatorCalls = "control.navigator_calls";
 
 namespace SessionAction {
 inline constexpr const char* kNavRequest = "nav_request";

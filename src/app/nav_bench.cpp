@@ -429,11 +429,15 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
   double last_truth = kNaN, last_tracker = kNaN;
   control::NavState traced_state = control::NavState::Idle;
   bool traced_busy = false;
+  double push_until_move_end = 0.0;  // the trial's max push when its latest move ended
+  bool was_busy = false;
   auto cycle = [&] {
     t += dt;
     lab.advanceTo(t);
     const control::TrackerFrame f = lab.frame();
     const control::RobotState rs = lab.robotState();
+    if (was_busy && !rs.busy) push_until_move_end = lab.maxWallPush_mm();
+    was_busy = rs.busy;
     const control::MotionCommand c = nav.step(f, rs, t);
     if (c.kind == control::MotionCommand::Kind::Move &&
         !control::commandWithinLimits(c, nav.limits(), nav.status().sensitivity, 1e-6)) {
@@ -521,6 +525,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     r.initial_distance_mm = truth_avg.value();
     r.initial_distance_tracker_mm = tracker_avg.value();
     lab.resetTrialCounters();
+    push_until_move_end = 0.0;
     const std::uint64_t moves0 = nav.status().moves_issued;
     const Eigen::Vector3d goal0 = spec.on_wall ? lab.plant().landmarkTouchPoint(spec.name, t)
                                                : lab.plant().landmarkWallPoint(spec.name, t);
@@ -549,6 +554,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
       // Hold for one full heart cycle: the filtered distance must stay below the threshold.
       bool ok = true, ok_tracker = true;
       const double t_hold_end = t + heart_T;
+      r.push_until_last_move_mm = push_until_move_end;
       r.held_push_min_mm = std::numeric_limits<double>::infinity();
       r.held_push_max_mm = 0.0;
       while (t < t_hold_end - 1e-9) {
@@ -575,6 +581,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     r.final_offset_mm = truth_vec.offset();
     r.motion_floor_mm = truth_vec.spread();
     r.max_wall_push_mm = lab.maxWallPush_mm();
+    if (!std::isfinite(r.push_until_last_move_mm)) r.push_until_last_move_mm = r.max_wall_push_mm;
     r.max_robot_tip_speed_mm_s = lab.maxRobotTipSpeed_mm_s();
     r.limit_violations = lab.limitViolations();
     r.moves = static_cast<int>(nav.status().moves_issued - moves0);

@@ -50,7 +50,7 @@ void printTrialLine(std::ostream& os, const app::NavTrial& r) {
      << num(r.final_distance_mm) << " mm (tracker " << std::setw(5) << num(r.final_distance_tracker_mm) << "; offset "
      << num(r.final_offset_mm) << ", motion " << num(r.motion_floor_mm) << ")  "
      << std::setw(6) << num(r.duration_s, 1) << " s  bound " << num(r.lower_bound_s, 2) << " s  push "
-     << num(r.max_wall_push_mm) << " mm (held beat " << num(r.held_push_min_mm) << "-" << num(r.held_push_max_mm) << ")  tip " << num(r.max_robot_tip_speed_mm_s, 1) << " mm/s  moves " << r.moves << "  "
+     << num(r.max_wall_push_mm) << " mm (until the last move ended " << num(r.push_until_last_move_mm) << "; held beat " << num(r.held_push_min_mm) << "-" << num(r.held_push_max_mm) << ")  tip " << num(r.max_robot_tip_speed_mm_s, 1) << " mm/s  moves " << r.moves << "  "
      << (r.success ? "success" : "FAIL") << '\n';
 }
 

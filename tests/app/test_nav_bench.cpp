@@ -130,9 +130,11 @@ TEST(NavBench, TouchingByTheBeatPushesTheWallLessThanApproachingTheCoilDirectly)
   EXPECT_LT(band.max_wall_push_mm, coil.max_wall_push_mm);
   for (const auto& t : a.trials) {
     if (t.outcome != "arrived") continue;
-    // The held beat's range is measured, and the trial's max covers it.
+    // The held beat's range is measured (at frame times), and the trial's max covers it and the
+    // approach's (the plant's maximum is taken at its own, finer steps).
     EXPECT_LE(t.held_push_min_mm, t.held_push_max_mm) << t.index;
     EXPECT_LE(t.held_push_max_mm, t.max_wall_push_mm + 1e-12) << t.index;
+    EXPECT_LE(t.push_until_last_move_mm, t.max_wall_push_mm + 1e-12) << t.index;
   }
 }
 

@@ -147,6 +147,10 @@ struct NavTrial {
   /// contact, so max − min is the least max push that keeps the tip on the wall all beat.
   double held_push_min_mm = kNaN;
   double held_push_max_mm = kNaN;
+  /// The most wall push from the command until the last move before arrival ended (the whole
+  /// trial when it did not arrive): a trial max above it was reached at the final pose, in the
+  /// look that judged arrival or while holding.
+  double push_until_last_move_mm = kNaN;
   double max_robot_tip_speed_mm_s = 0.0;  ///< VirtualCathLab::maxRobotTipSpeed_mm_s
   int limit_violations = 0;
   int moves = 0;

@@ -213,7 +213,7 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
   }
 
   NavigationCycle nav(cfg, kind, calibration);
-  // The navigator's operator calls. Sessions recorded by the threads hold every call the control
+  // The calls on the navigator. Sessions recorded by the threads hold every call the control
   // loop made (navigator.*), some after the step of their cycle; the operator's own rows there
   // include requests that were refused and miss the pauses and faults that stopped the navigator.
   // Other sessions (the cycle path, older recordings) hold only the operator's rows, each applied
@@ -225,15 +225,7 @@ ReplayReport replaySession(const std::string& path, const ReplayOptions& o) {
       });
   const std::string after_suffix = SessionAction::kAfterStepSuffix;
   std::vector<const session::UserActionRecord*> before_step, after_step;
-  for (const auto& a : actions) {
-    if (!navigator_rows) {
-      before_step.push_back(&a);
-    } else if (endsWith(a.action, after_suffix)) {
-      after_step.push_back(&a);
-    } else {
-      before_step.push_back(&a);
-    }
-  }
+  for (const auto& a : actions) (navigator_rows && endsWith(a.action, after_suffix) ? after_step : before_step).push_back(&a);
   auto applyCall = [&](const session::UserActionRecord& a) {
     std::string name = a.action;
     if (endsWith(name, after_suffix)) name.resize(name.size() - after_suffix.size());

@@ -585,6 +585,8 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     r.max_robot_tip_speed_mm_s = lab.maxRobotTipSpeed_mm_s();
     r.limit_violations = lab.limitViolations();
     r.moves = static_cast<int>(nav.status().moves_issued - moves0);
+    r.travel_slope = nav.status().travel_slope;
+    r.travel_backlash_mm = nav.status().travel_backlash_mm;
     results.push_back(r);
     if (on_trial) on_trial(r);
 

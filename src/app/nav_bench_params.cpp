@@ -68,6 +68,7 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
   p.identify_knob_play = !baseline && k.cathnav.identify_knob_play;
   p.knob_dead_zone_search_deg = baseline ? 0.0 : k.cathnav.knob_dead_zone_search_deg;
   p.identify_bending_length = !baseline && k.cathnav.identify_bending_length;
+  p.identify_travel = !baseline && k.cathnav.identify_travel;
   p.identification.rls = {k.rls_forgetting, 100.0, 1e5};
   p.identification.motion_threshold = 0.05;
   p.identification.engagement_threshold = 0.5;

@@ -166,6 +166,7 @@ AppConfig appConfigFromToml(TomlReader& r) {
                       "by the play identifier; set identify_knob_play = true or the search to 0");
   }
   kc.identify_bending_length = r.boolean("controller.cathnav.identify_bending_length");
+  kc.identify_travel = r.boolean("controller.cathnav.identify_travel");
   kc.stall_max_recoveries = static_cast<int>(r.integer("controller.cathnav.stall_max_recoveries", 0, 10));
   kc.stall_backoff_mm = r.number("controller.cathnav.stall_backoff_mm", 0, 50);
 

@@ -335,4 +335,69 @@ double KnobPlayIdentifier::meanError(std::size_t i) const {
   return pairs_ > 0 && i < error_sum_deg_.size() ? error_sum_deg_[i] / pairs_ : std::numeric_limits<double>::quiet_NaN();
 }
 
+// ---- LinearPlayHypotheses ----------------------------------------------------------------------
+
+LinearPlayHypotheses::LinearPlayHypotheses(const LinearPlayParams& nominal, double initial_handle,
+                                           MotionDirection initial_direction, Params params)
+    : params_(params), last_handle_(initial_handle) {
+  if (!(params_.slope_min > 0.0 && params_.slope_min <= params_.slope_max && params_.slope_step > 0.0) ||
+      !std::isfinite(params_.slope_max)) {
+    throw std::invalid_argument("LinearPlayHypotheses: the slope grid must be positive with a positive step");
+  }
+  if (!(params_.backlash_min >= 0.0 && params_.backlash_min <= params_.backlash_max && params_.backlash_step > 0.0) ||
+      !std::isfinite(params_.backlash_max)) {
+    throw std::invalid_argument("LinearPlayHypotheses: the backlash grid must be ≥ 0 with a positive step");
+  }
+  if (params_.min_pairs < 1 || !(params_.min_handle_change >= 0.0) || !(params_.max_pair_error > 0.0)) {
+    throw std::invalid_argument("LinearPlayHypotheses: min_pairs ≥ 1, min_handle_change ≥ 0, max_pair_error > 0 required");
+  }
+  validate(nominal, "LinearPlayHypotheses nominal");
+  const int ns = static_cast<int>(std::floor((params_.slope_max - params_.slope_min) / params_.slope_step + 1e-9)) + 1;
+  const int nb =
+      static_cast<int>(std::floor((params_.backlash_max - params_.backlash_min) / params_.backlash_step + 1e-9)) + 1;
+  for (int b = 0; b < nb; ++b) {
+    for (int k = 0; k < ns; ++k) {
+      LinearPlayParams p = nominal;
+      p.slope = params_.slope_min + k * params_.slope_step;
+      p.intercept_backward = p.intercept_forward + (params_.backlash_min + b * params_.backlash_step) * p.slope;
+      replicas_.emplace_back(p, initial_handle, initial_direction);
+    }
+  }
+  at_last_look_.assign(replicas_.size(), 0.0);
+  error_sum_.assign(replicas_.size(), 0.0);
+}
+
+void LinearPlayHypotheses::handleReached(double handle) {
+  if (!std::isfinite(handle)) return;
+  handle_travel_since_look_ += std::abs(handle - last_handle_);
+  last_handle_ = handle;
+  for (auto& r : replicas_) r.update(handle);
+}
+
+void LinearPlayHypotheses::addLook(double shaft) {
+  if (!std::isfinite(shaft)) return;
+  if (have_look_ && handle_travel_since_look_ >= params_.min_handle_change) {
+    const double measured = shaft - last_look_;
+    double closest = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < replicas_.size(); ++i) {
+      closest = std::min(closest, std::abs(measured - (replicas_[i].output() - at_last_look_[i])));
+    }
+    if (closest <= params_.max_pair_error) {
+      for (std::size_t i = 0; i < replicas_.size(); ++i) {
+        error_sum_[i] += std::abs(measured - (replicas_[i].output() - at_last_look_[i]));
+      }
+      ++pairs_;
+      best_ = static_cast<std::size_t>(std::min_element(error_sum_.begin(), error_sum_.end()) - error_sum_.begin());
+    }
+  }
+  for (std::size_t i = 0; i < replicas_.size(); ++i) at_last_look_[i] = replicas_[i].output();
+  last_look_ = shaft;
+  handle_travel_since_look_ = 0.0;
+  have_look_ = true;
+}
+
+double LinearPlayHypotheses::meanError(std::size_t i) const {
+  return pairs_ > 0 && i < error_sum_.size() ? error_sum_[i] / pairs_ : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace cathnav::control

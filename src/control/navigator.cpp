@@ -209,6 +209,9 @@ void Navigator::reportIdentified() {
   status_.bending_length_mm = catheter_.bending_length_mm;
   status_.knob_look_pairs = knob_play_id_ ? knob_play_id_->informativePairs() : 0;
   status_.length_looks = length_id_ ? length_id_->samples() : 0;
+  status_.travel_slope = maps_.translation().params().slope;
+  status_.travel_backlash_mm = maps_.translation().params().backlashHandleUnits();
+  status_.travel_look_pairs = travel_id_ ? travel_id_->informativePairs() : 0;
 }
 
 // ---- operator requests ----------------------------------------------------------------------
@@ -417,6 +420,9 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
       knob_play_id_.emplace(params_.actuation.knob, robot.position.knob_deg, dir, kp);
     }
     if (params_.identify_bending_length && params_.kind == ControllerKind::CathNav) length_id_.emplace(catheter_.bending_length_mm);
+    if (params_.identify_travel && params_.kind == ControllerKind::CathNav) {
+      travel_id_.emplace(params_.actuation.translation, robot.position.travel_mm, dir, LinearPlayHypotheses::Params{});
+    }
     maps_started_ = true;
   }
   have_robot_ = true;
@@ -434,9 +440,13 @@ void Navigator::onRobot(const RobotState& robot, double now_s) {
 void Navigator::advanceMaps(const model::HandlePosition& reached) {
   maps_.update(reached);
   if (knob_play_id_) knob_play_id_->knobReached(reached.knob_deg);  // its replicas follow the same knob
+  if (travel_id_) travel_id_->handleReached(reached.travel_mm);
 }
 
 void Navigator::engage(NavTask task, double now_s) {
+  // The reference coil may have been put on another landmark for this task: the travel
+  // identifier's next look starts a new pair.
+  if (travel_id_) travel_id_->breakChain();
   if (!sm_.handle(NavEvent::Engage)) {
     status_.message = std::string("cannot start ") + navTaskName(task) + " in state " + navStateName(sm_.state());
     return;
@@ -842,6 +852,22 @@ void Navigator::identify(const model::ShaftJoints& q) {
   } catch (const std::invalid_argument&) {
     // Keep the current maps.
   }
+}
+
+void Navigator::identifyTravel(const WindowMean& look) {
+  // d1 moves O1, F's origin, along F's z; the bending joints do not move O1. In F, then, the
+  // reference coil recedes by Δd1 along z as the catheter is inserted, and the breathing, which
+  // moves the base and the chamber together, cancels; the heart cycle's mean takes out the beat
+  // and the coil's sway. The coil's placement is an unknown offset: the identifier scores only
+  // changes between looks, and a task (for which the coil may have been moved) breaks the chain.
+  if (!travel_id_) return;
+  if (look.reference_samples == 0 || look.reference_samples < static_cast<int>(0.6 * look.samples)) {
+    travel_id_->breakChain();
+    return;
+  }
+  travel_id_->addLook(-look.reference_F.z());
+  if (const LinearPlayMap* best = travel_id_->best()) maps_.setTranslation(*best);
+  reportIdentified();
 }
 
 // ---- initialization ---------------------------------------------------------------------------
@@ -1293,6 +1319,7 @@ MotionCommand Navigator::stepCathNav(double now_s) {
   const auto q = estimateJoints(tip, false, m.tip_F - m.o4_F);
   if (!q) return MotionCommand::none();
   identify(*q);
+  identifyTravel(m);
   if (length_id_ && (!tissue || d_final > params_.coarse_zone_mm)) {
     // Only looks away from a wall target: in contact the wall bends the section and its chord
     // is not the free shaft's. F's origin is O1, so |o4_F| is the chord.

@@ -242,3 +242,30 @@ TEST(NavBench, ModelValidationErrorsAreInTheInVivoRange) {
     EXPECT_TRUE(t->sd_mm.allFinite());
   }
 }
+
+TEST(NavBench, TheTravelMapIsIdentifiedWhileNavigating_226) {
+  // The default plant's shaft follows the handle with k1 = 0.9 and a 2-mm reversal dead band;
+  // the shipped config has the bench's 0.95 and 1 mm. Over one thesis protocol the travel
+  // identifier finds the plant's map to within a grid step (0.025, 0.25 mm); with it off the
+  // navigator keeps the config's.
+  const sim::PlantParams plant = defaultPlant();
+  ASSERT_DOUBLE_EQ(plant.translation.k1, 0.9);
+  ASSERT_DOUBLE_EQ(plant.translation.backlash_mm, 2.0);
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Thesis;
+  o.seed = 2;
+  o.controllers = {control::ControllerKind::CathNav};
+  const config::AppConfig on = shippedConfig();
+  ASSERT_TRUE(on.controller.cathnav.identify_travel);
+  config::AppConfig off = on;
+  off.controller.cathnav.identify_travel = false;
+  const auto a = app::runNavigationBenchmark(o, on, plant);
+  const auto b = app::runNavigationBenchmark(o, off, plant);
+  ASSERT_EQ(a.trials.size(), 15u);
+  ASSERT_EQ(b.trials.size(), 15u);
+  EXPECT_NEAR(a.trials.back().travel_slope, 0.9, 0.026);
+  EXPECT_NEAR(a.trials.back().travel_backlash_mm, 2.0, 0.26);
+  EXPECT_DOUBLE_EQ(b.trials.back().travel_slope, on.controller.actuation.travel_slope);
+  EXPECT_NEAR(b.trials.back().travel_backlash_mm, on.controller.actuation.travel_backlash_mm, 1e-9);
+  EXPECT_EQ(a.summaries[0].successes, 15);
+}

@@ -3,6 +3,7 @@
 // figures are in docs/control-core.md); the seeds used here are fixed.
 #include "cathnav/control/identification.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -410,6 +411,149 @@ TEST(BendingLengthIdentifier, StaysWithinItsBoundAndRejectsBadInput) {
   EXPECT_EQ(empty.samples(), 0u);
   EXPECT_THROW(BendingLengthIdentifier(0.0), std::invalid_argument);
   EXPECT_THROW(BendingLengthIdentifier(50.0, {5, 6, 0.1}), std::invalid_argument);
+}
+
+// ---- LinearPlayHypotheses ----------------------------------------------------------------------
+
+// Point-to-point travel moves as a navigation makes them: mostly small corrections (0.3–4 mm) in
+// either direction, now and then a long one (an approach, an undo), one look after each. The
+// look reads the plant's d1 plus noise and an offset that jumps with every task (the reference
+// coil put on another landmark), the chain broken there as the navigator does.
+struct TravelRun {
+  const LinearPlayMap* best;
+  int pairs;
+};
+
+void driveTravel(LinearPlayHypotheses& id, LinearPlayMap& plant, unsigned seed, double noise_mm, int moves,
+                 bool break_at_tasks) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_mm);
+  double x = plant.input();
+  double offset = 40.0;
+  id.addLook(plant.output() + offset);
+  for (int k = 0; k < moves; ++k) {
+    if (k % 6 == 5) {  // a new task: the coil moves, the catheter is pulled back or pushed on
+      offset = uniform(rng, 20.0, 60.0);
+      if (break_at_tasks) id.breakChain();
+    }
+    const double step = k % 6 == 0 ? uniform(rng, 5.0, 15.0) : uniform(rng, 0.3, 4.0);
+    x = std::clamp(x + (uniform(rng, 0.0, 1.0) < 0.5 ? -step : step), 100.0, 160.0);
+    plant.update(x);
+    id.handleReached(x);
+    id.addLook(plant.output() + offset + noise(rng));
+  }
+}
+
+LinearPlayParams travelParams(double k1, double backlash_mm) { return {k1, 0.0, k1 * backlash_mm}; }
+
+// How far above its forward line a play map's output sits (0 … the band's width, shaft units).
+double bandPosition(const LinearPlayMap& m) {
+  return m.output() - (m.params().slope * m.input() + m.params().intercept_forward);
+}
+
+TEST(LinearPlayHypotheses, FindsTheInVivoTravelSlopeAndBacklashFromNoisyLooks_226) {
+  // The bench's map (k1 0.95, B1 1 mm) against an in-vivo shaft (0.9, 2 mm); looks with the
+  // 0.2 mm a heart cycle's mean of the coils leaves. Within one grid step of the truth.
+  for (unsigned seed : {1u, 2u, 3u}) {
+    LinearPlayHypotheses id(travelParams(0.95, 1.0), 127.0, MotionDirection::Positive, {});
+    LinearPlayMap plant(travelParams(0.9, 2.0), 127.0, MotionDirection::Positive);
+    driveTravel(id, plant, seed, 0.2, 60, true);
+    ASSERT_NE(id.best(), nullptr);
+    EXPECT_NEAR(id.best()->params().slope, 0.9, 0.026) << "seed " << seed;
+    EXPECT_NEAR(id.best()->params().backlashHandleUnits(), 2.0, 0.26) << "seed " << seed;
+    // The best replica was driven through the same handle positions: where it sits in its play
+    // band is where the plant sits in its own, so the navigator can take it over as it is.
+    EXPECT_NEAR(bandPosition(*id.best()), bandPosition(plant), 0.3) << "seed " << seed;
+    EXPECT_EQ(id.best()->input(), plant.input());
+  }
+}
+
+TEST(LinearPlayHypotheses, NoisyShortLooksStillRankTheTruthFirst) {
+  // Quick looks (a fifth of a beat) carry the reference coil's sway: 0.8 mm of noise.
+  LinearPlayHypotheses id(travelParams(0.95, 1.0), 127.0, MotionDirection::Positive, {});
+  LinearPlayMap plant(travelParams(0.85, 2.5), 127.0, MotionDirection::Positive);
+  driveTravel(id, plant, 7, 0.8, 200, true);
+  ASSERT_NE(id.best(), nullptr);
+  EXPECT_NEAR(id.best()->params().slope, 0.85, 0.051);
+  EXPECT_NEAR(id.best()->params().backlashHandleUnits(), 2.5, 0.51);
+}
+
+TEST(LinearPlayHypotheses, AMovedReferenceCoilIsNotReadAsTravel) {
+  // Without the breaks the coil's jumps (up to 40 mm) land in the pairs: those farther from
+  // every candidate than max_pair_error are not scored, and the L1 score takes the few smaller
+  // ones at their size, so the estimate is unchanged.
+  LinearPlayHypotheses with_breaks(travelParams(0.95, 1.0), 127.0, MotionDirection::Positive, {});
+  LinearPlayHypotheses without(travelParams(0.95, 1.0), 127.0, MotionDirection::Positive, {});
+  LinearPlayMap a(travelParams(0.9, 2.0), 127.0, MotionDirection::Positive);
+  LinearPlayMap b(travelParams(0.9, 2.0), 127.0, MotionDirection::Positive);
+  driveTravel(with_breaks, a, 4, 0.2, 60, true);
+  driveTravel(without, b, 4, 0.2, 60, false);
+  ASSERT_NE(without.best(), nullptr);
+  EXPECT_NEAR(without.best()->params().slope, 0.9, 0.026);
+  EXPECT_NEAR(without.best()->params().backlashHandleUnits(), 2.0, 0.26);
+  ASSERT_NE(with_breaks.best(), nullptr);
+  EXPECT_EQ(without.best()->params().slope, with_breaks.best()->params().slope);
+  EXPECT_EQ(without.best()->params().intercept_backward, with_breaks.best()->params().intercept_backward);
+  // The same looks with no pair filter: the jumps' pairs are scored there.
+  LinearPlayHypotheses::Params no_filter;
+  no_filter.max_pair_error = 1e9;
+  LinearPlayHypotheses unfiltered(travelParams(0.95, 1.0), 127.0, MotionDirection::Positive, no_filter);
+  LinearPlayMap c(travelParams(0.9, 2.0), 127.0, MotionDirection::Positive);
+  driveTravel(unfiltered, c, 4, 0.2, 60, false);
+  EXPECT_LT(without.informativePairs(), unfiltered.informativePairs()) << "no jump was left out";
+}
+
+TEST(LinearPlayHypotheses, GivesNoEstimateBeforeEnoughInformativePairs) {
+  LinearPlayHypotheses id(travelParams(0.95, 1.0), 127.0, MotionDirection::Positive, {});
+  id.addLook(10.0);
+  // Looks without travel between them tell the candidates nothing apart: not counted.
+  for (int k = 0; k < 20; ++k) id.addLook(10.0 + 0.1 * k);
+  EXPECT_EQ(id.informativePairs(), 0);
+  EXPECT_EQ(id.best(), nullptr);
+  // Nor is a handle that moved less than min_handle_change between looks.
+  id.handleReached(127.2);
+  id.addLook(10.2);
+  EXPECT_EQ(id.informativePairs(), 0);
+  double x = 127.2;
+  for (int k = 0; k < 7; ++k) {
+    x += 1.0;
+    id.handleReached(x);
+    id.addLook(10.0 + 0.9 * (x - 127.0));
+  }
+  EXPECT_EQ(id.informativePairs(), 7);
+  EXPECT_EQ(id.best(), nullptr);  // min_pairs is 8
+  id.handleReached(x + 1.0);
+  id.addLook(10.0 + 0.9 * (x + 1.0 - 127.0));
+  ASSERT_NE(id.best(), nullptr);
+  EXPECT_NEAR(id.best()->params().slope, 0.9, 1e-9);
+  id.addLook(std::numeric_limits<double>::quiet_NaN());  // ignored
+  id.handleReached(std::numeric_limits<double>::infinity());
+  EXPECT_EQ(id.informativePairs(), 8);
+}
+
+TEST(LinearPlayHypotheses, RejectsEmptyOrNonPositiveGrids) {
+  const LinearPlayParams nominal = travelParams(0.95, 1.0);
+  LinearPlayHypotheses::Params p;
+  p.slope_min = 0.0;
+  EXPECT_THROW(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, p), std::invalid_argument);
+  p = {};
+  p.slope_min = 1.1;  // above slope_max
+  EXPECT_THROW(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, p), std::invalid_argument);
+  p = {};
+  p.backlash_step = 0.0;
+  EXPECT_THROW(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, p), std::invalid_argument);
+  p = {};
+  p.backlash_min = -0.5;
+  EXPECT_THROW(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, p), std::invalid_argument);
+  p = {};
+  p.min_pairs = 0;
+  EXPECT_THROW(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, p), std::invalid_argument);
+  p = {};
+  p.max_pair_error = 0.0;
+  EXPECT_THROW(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, p), std::invalid_argument);
+  EXPECT_THROW(LinearPlayHypotheses({-1.0, 0.0, 0.0}, 0.0, MotionDirection::Positive, {}), std::invalid_argument);
+  // 13 slopes (0.7 … 1.0) × 13 backlashes (0 … 3 mm).
+  EXPECT_EQ(LinearPlayHypotheses(nominal, 0.0, MotionDirection::Positive, {}).candidates(), 13u * 13u);
 }
 
 }  // namespace

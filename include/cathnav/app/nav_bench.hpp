@@ -154,6 +154,10 @@ struct NavTrial {
   double max_robot_tip_speed_mm_s = 0.0;  ///< VirtualCathLab::maxRobotTipSpeed_mm_s
   int limit_violations = 0;
   int moves = 0;
+  /// The translation map (2.26) the navigator used at the trial's end: the config's until the
+  /// travel identifier has enough looks, then its estimate.
+  double travel_slope = kNaN;
+  double travel_backlash_mm = kNaN;
 };
 
 struct Figures {

@@ -101,6 +101,7 @@ struct ControllerConfig {
     bool identify_knob_play = false;     ///< k3 of the play knob model identified while navigating
     double knob_dead_zone_search_deg = 0.0;  ///< ... and θ0 within ± this of the nominal (0: θ0 known)
     bool identify_bending_length = false;  ///< L identified from the chord |O1O4| while navigating
+    bool identify_travel = false;        ///< k1 and B1 of (2.26) identified from d1 against the reference coil
     int stall_max_recoveries = 2;        ///< back-off + re-approach attempts
     double stall_backoff_mm = 5.0;       ///< travel pulled back per recovery
   } cathnav;

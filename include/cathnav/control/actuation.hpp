@@ -174,6 +174,9 @@ class HandleActuation {
   /// This is K_handle of fig 3.14 in its nonlinear form (backlash and dead zone compensated).
   model::HandlePosition handleFor(const model::ShaftJoints& desired) const;
   void setParams(const ActuationParams& params);
+  /// Replaces the translation map, parameters and play state (an identified replica that was
+  /// fed the same handle positions).
+  void setTranslation(const LinearPlayMap& map) { translation_ = map; }
 
   const LinearPlayMap& translation() const { return translation_; }
   const LinearPlayMap& twist() const { return twist_; }

@@ -221,4 +221,54 @@ class KnobPlayIdentifier {
   int pairs_ = 0;
 };
 
+/// Slope and reversal backlash of a twist (2.25) or translation (2.26) map by competing
+/// hypotheses, as KnobPlayIdentifier does for the knob: one replica LinearPlayMap per candidate
+/// (slope, backlash), all driven by the handle positions the robot reached, each scored on how
+/// well it predicts the change of the measured shaft coordinate between consecutive looks.
+/// Changes, so that the measurement may carry an unknown offset (d1 is seen only against the
+/// reference coil, whose placement is arbitrary); absolute errors, so that a disturbed look costs
+/// no more than its size. The candidates share the nominal forward intercept: a constant offset
+/// is not observable from changes and does not matter to a map used for increments.
+class LinearPlayHypotheses {
+ public:
+  struct Params {
+    double slope_min = 0.7;       ///< candidate slopes [slope_min, slope_max], step slope_step
+    double slope_max = 1.0;
+    double slope_step = 0.025;
+    double backlash_min = 0.0;    ///< candidate reversal backlash, handle units
+    double backlash_max = 3.0;
+    double backlash_step = 0.25;
+    int min_pairs = 8;            ///< informative look pairs before an estimate is given
+    double min_handle_change = 0.5;  ///< handle travel between two looks that makes the pair informative
+    /// A pair whose measured change is farther than this from every candidate's prediction is
+    /// not scored: the measurement jumped (the reference coil was moved), not the shaft.
+    double max_pair_error = 3.0;
+  };
+  LinearPlayHypotheses(const LinearPlayParams& nominal, double initial_handle, MotionDirection initial_direction,
+                       Params params);
+  /// Every handle position the robot came to rest at, in order.
+  void handleReached(double handle);
+  /// A measured shaft coordinate (shaft units, any constant offset) at the current handle position.
+  void addLook(double shaft);
+  /// The next look starts a new pair (the measurement's offset changed between looks).
+  void breakChain() { have_look_ = false; }
+  int informativePairs() const { return pairs_; }
+  /// The best candidate's map (parameters and play state) once min_pairs pairs exist; nullptr before.
+  const LinearPlayMap* best() const { return pairs_ < params_.min_pairs ? nullptr : &replicas_[best_]; }
+  std::size_t candidates() const { return replicas_.size(); }
+  double meanError(std::size_t i) const;
+
+ private:
+  Params params_;
+  std::vector<LinearPlayMap> replicas_;
+  std::vector<double> at_last_look_;
+  std::vector<double> error_sum_;
+  std::size_t best_ = 0;
+  double handle_travel_since_look_ = 0.0;
+  double last_handle_ = 0.0;
+  double last_look_ = 0.0;
+  bool have_look_ = false;
+  int pairs_ = 0;
+};
+
 }  // namespace cathnav::control

@@ -88,6 +88,9 @@ struct NavigatorParams {
   /// Identify the bending section's length L from the chord |O1O4| while navigating
   /// (BendingLengthIdentifier; cathnav).
   bool identify_bending_length = false;
+  /// Identify the translation map's slope k1 and reversal backlash B1 of (2.26) while
+  /// navigating (LinearPlayHypotheses on d1 seen against the reference coil; cathnav).
+  bool identify_travel = false;
   IdentificationParams identification;
 
   StallParams stall;
@@ -174,13 +177,17 @@ struct NavStatus {
   WallContact wall_contact = WallContact::Unknown;
   double wall_clearance_mm = kNaN;  ///< Clear: how far the beat's top stays short of the touch level
   /// What the handle maps and the model use now: the configured values until the identifiers
-  /// (KnobPlayIdentifier, BendingLengthIdentifier) have enough looks, then theirs.
+  /// (KnobPlayIdentifier, BendingLengthIdentifier, LinearPlayHypotheses for the travel) have
+  /// enough looks, then theirs.
   double knob_dead_zone_deg = kNaN;
   double knob_k3 = kNaN;
   double knob_gap_deg = kNaN;                   ///< the play band at zero bend (min_backlash_deg)
   double bending_length_mm = kNaN;
   int knob_look_pairs = 0;                      ///< look pairs the knob identifier has charged
   std::size_t length_looks = 0;                 ///< looks the bending-length identifier holds
+  double travel_slope = kNaN;                   ///< k1 of (2.26) in use
+  double travel_backlash_mm = kNaN;             ///< B1 of (2.26) in use, handle mm
+  int travel_look_pairs = 0;                    ///< look pairs the travel identifier has charged
   std::string message;                          ///< last notable event, for the operator
 };
 
@@ -282,6 +289,7 @@ class Navigator {
                                                    const Eigen::Vector3d& tip_axis_F = Eigen::Vector3d::Zero());
   model::ShaftJoints onMapBranch(model::ShaftJoints q) const;
   void identify(const model::ShaftJoints& q_measured);
+  void identifyTravel(const WindowMean& look);
   void reportIdentified();  ///< the maps' and model's current parameters into status_
   MotionCommand cathnavMove(const model::ShaftJoints& q_a, const Eigen::Vector3d& tip_F, const Eigen::Vector3d& p_d_F,
                             double now_s);
@@ -302,6 +310,7 @@ class Navigator {
   std::optional<KnobIdentifier> knob_id_;
   std::optional<KnobPlayIdentifier> knob_play_id_;
   std::optional<BendingLengthIdentifier> length_id_;
+  std::optional<LinearPlayHypotheses> travel_id_;
   bool maps_started_ = false;
   std::deque<std::pair<double, double>> measured_periods_;  ///< (time, period) the searches found
   double period_checked_at_s_ = -1e300;

@@ -347,8 +347,9 @@ void NavigationPanel::onSnapshot(const app::AppSnapshot& s) {
     case control::WallContact::AllBeat: wall_contact_->setText(tr("wall: touching all beat")); break;
   }
   if (std::isfinite(nav.knob_dead_zone_deg) && std::isfinite(nav.bending_length_mm)) {
-    maps_->setText(tr("maps: knob dead zone %1°, k3 %2, play %3°, L %4 mm (%5 knob pairs, %6 chord looks); "
-                      "travel k1 %7, play %8 mm (%9 pairs)")
+    // Two short lines: one wrapped line came out wider than the dock and was clipped.
+    maps_->setText(tr("maps: knob dead zone %1°, k3 %2, play %3° (%5 pairs)\n"
+                      "L %4 mm (%6 looks); travel k1 %7, play %8 mm (%9 pairs)")
                        .arg(nav.knob_dead_zone_deg, 0, 'f', 1)
                        .arg(nav.knob_k3, 0, 'f', 3)
                        .arg(nav.knob_gap_deg, 0, 'f', 1)

@@ -191,7 +191,9 @@ TEST_F(ConsoleOnSimulatedLab, NavigateMovesTheCatheterToTheLandmarkAndThePlotsRe
   const auto mapsShown = [&](const control::NavStatus& n) {
     const QString maps = window_->navigationPanel()->mapsText();
     return maps.startsWith(QStringLiteral("maps: knob dead zone %1°").arg(n.knob_dead_zone_deg, 0, 'f', 1)) &&
-           maps.contains(QStringLiteral("%1 chord looks").arg(static_cast<qulonglong>(n.length_looks))) &&
+           maps.contains(QStringLiteral("L %1 mm (%2 looks)")
+                             .arg(n.bending_length_mm, 0, 'f', 1)
+                             .arg(static_cast<qulonglong>(n.length_looks))) &&
            maps.contains(QStringLiteral("travel k1 %1, play %2 mm (%3 pairs)")
                              .arg(n.travel_slope, 0, 'f', 3)
                              .arg(n.travel_backlash_mm, 0, 'f', 2)

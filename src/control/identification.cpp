@@ -239,7 +239,7 @@ double BendingLengthIdentifier::lengthMm() const {
 
 KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial_knob_deg,
                                        MotionDirection initial_direction, Params params)
-    : params_(params), last_knob_deg_(initial_knob_deg) {
+    : params_(params), bank_(initial_knob_deg) {
   if (!(params_.k3_min >= 0.0 && params_.k3_max <= 1.0 && params_.k3_min <= params_.k3_max && params_.k3_step > 0.0)) {
     throw std::invalid_argument("KnobPlayIdentifier: the k3 grid must lie in [0, 1] with a positive step");
   }
@@ -270,76 +270,53 @@ KnobPlayIdentifier::KnobPlayIdentifier(const KnobParams& nominal, double initial
         min_backlash_.push_back(gap0);
         dead_zone_.push_back(p.dead_zone_deg);
         nominal_dead_zone_.push_back(dz == 0.0 ? 1 : 0);
-        replicas_.emplace_back(p, initial_knob_deg, initial_direction);
+        bank_.add(p, initial_knob_deg, initial_direction);
       }
     }
   }
-  at_last_look_deg_.assign(replicas_.size(), 0.0);
-  error_sum_deg_.assign(replicas_.size(), 0.0);
 }
 
-void KnobPlayIdentifier::knobReached(double knob_deg) {
-  if (!std::isfinite(knob_deg)) return;
-  knob_travel_since_look_deg_ += std::abs(knob_deg - last_knob_deg_);
-  last_knob_deg_ = knob_deg;
-  for (auto& r : replicas_) r.update(knob_deg);
-}
+void KnobPlayIdentifier::knobReached(double knob_deg) { bank_.reached(knob_deg); }
 
 void KnobPlayIdentifier::addLook(double deflection_deg) {
   if (!std::isfinite(deflection_deg)) return;
-  // A pair counts only when the knob moved between its looks: without motion every candidate
-  // predicts no change and the pair tells nothing apart.
-  if (have_look_ && knob_travel_since_look_deg_ >= params_.min_knob_change_deg) {
-    const double measured = deflection_deg - last_look_deg_;
-    for (std::size_t i = 0; i < replicas_.size(); ++i) {
-      const double predicted = replicas_[i].deflectionDeg() - at_last_look_deg_[i];
-      error_sum_deg_[i] += std::abs(measured - predicted);
-    }
-    ++pairs_;
-  }
-  for (std::size_t i = 0; i < replicas_.size(); ++i) at_last_look_deg_[i] = replicas_[i].deflectionDeg();
-  last_look_deg_ = deflection_deg;
-  knob_travel_since_look_deg_ = 0.0;
-  have_look_ = true;
+  bank_.look(deflection_deg, params_.min_knob_change_deg, std::numeric_limits<double>::infinity());
   best_ = chooseBest();  // the sums change only here
 }
 
 std::size_t KnobPlayIdentifier::chooseBest() const {
-  std::size_t b = 0, b_nominal = error_sum_deg_.size();
-  for (std::size_t i = 0; i < error_sum_deg_.size(); ++i) {
-    if (error_sum_deg_[i] < error_sum_deg_[b]) b = i;
-    if (nominal_dead_zone_[i] && (b_nominal == error_sum_deg_.size() || error_sum_deg_[i] < error_sum_deg_[b_nominal])) {
+  const std::vector<double>& sums = bank_.errorSums();
+  std::size_t b = 0, b_nominal = sums.size();
+  for (std::size_t i = 0; i < sums.size(); ++i) {
+    if (sums[i] < sums[b]) b = i;
+    if (nominal_dead_zone_[i] && (b_nominal == sums.size() || sums[i] < sums[b_nominal])) {
       b_nominal = i;
     }
   }
-  if (b_nominal < error_sum_deg_.size() && !nominal_dead_zone_[b] &&
-      error_sum_deg_[b_nominal] - error_sum_deg_[b] < params_.dead_zone_margin_deg * pairs_) {
+  if (b_nominal < sums.size() && !nominal_dead_zone_[b] &&
+      sums[b_nominal] - sums[b] < params_.dead_zone_margin_deg * bank_.pairs()) {
     return b_nominal;
   }
   return b;
 }
 
 double KnobPlayIdentifier::k3() const {
-  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : k3_[best_];
+  return bank_.pairs() < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : k3_[best_];
 }
 
 double KnobPlayIdentifier::minBacklashDeg() const {
-  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : min_backlash_[best_];
+  return bank_.pairs() < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : min_backlash_[best_];
 }
 
 double KnobPlayIdentifier::deadZoneDeg() const {
-  return pairs_ < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : dead_zone_[best_];
-}
-
-double KnobPlayIdentifier::meanError(std::size_t i) const {
-  return pairs_ > 0 && i < error_sum_deg_.size() ? error_sum_deg_[i] / pairs_ : std::numeric_limits<double>::quiet_NaN();
+  return bank_.pairs() < params_.min_pairs ? std::numeric_limits<double>::quiet_NaN() : dead_zone_[best_];
 }
 
 // ---- LinearPlayHypotheses ----------------------------------------------------------------------
 
 LinearPlayHypotheses::LinearPlayHypotheses(const LinearPlayParams& nominal, double initial_handle,
                                            MotionDirection initial_direction, Params params)
-    : params_(params), last_handle_(initial_handle) {
+    : params_(params), bank_(initial_handle) {
   if (!(params_.slope_min > 0.0 && params_.slope_min <= params_.slope_max && params_.slope_step > 0.0) ||
       !std::isfinite(params_.slope_max)) {
     throw std::invalid_argument("LinearPlayHypotheses: the slope grid must be positive with a positive step");
@@ -360,44 +337,18 @@ LinearPlayHypotheses::LinearPlayHypotheses(const LinearPlayParams& nominal, doub
       LinearPlayParams p = nominal;
       p.slope = params_.slope_min + k * params_.slope_step;
       p.intercept_backward = p.intercept_forward + (params_.backlash_min + b * params_.backlash_step) * p.slope;
-      replicas_.emplace_back(p, initial_handle, initial_direction);
+      bank_.add(p, initial_handle, initial_direction);
     }
   }
-  at_last_look_.assign(replicas_.size(), 0.0);
-  error_sum_.assign(replicas_.size(), 0.0);
 }
 
-void LinearPlayHypotheses::handleReached(double handle) {
-  if (!std::isfinite(handle)) return;
-  handle_travel_since_look_ += std::abs(handle - last_handle_);
-  last_handle_ = handle;
-  for (auto& r : replicas_) r.update(handle);
-}
+void LinearPlayHypotheses::handleReached(double handle) { bank_.reached(handle); }
 
 void LinearPlayHypotheses::addLook(double shaft) {
-  if (!std::isfinite(shaft)) return;
-  if (have_look_ && handle_travel_since_look_ >= params_.min_handle_change) {
-    const double measured = shaft - last_look_;
-    double closest = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < replicas_.size(); ++i) {
-      closest = std::min(closest, std::abs(measured - (replicas_[i].output() - at_last_look_[i])));
-    }
-    if (closest <= params_.max_pair_error) {
-      for (std::size_t i = 0; i < replicas_.size(); ++i) {
-        error_sum_[i] += std::abs(measured - (replicas_[i].output() - at_last_look_[i]));
-      }
-      ++pairs_;
-      best_ = static_cast<std::size_t>(std::min_element(error_sum_.begin(), error_sum_.end()) - error_sum_.begin());
-    }
+  if (bank_.look(shaft, params_.min_handle_change, params_.max_pair_error)) {
+    const std::vector<double>& sums = bank_.errorSums();
+    best_ = static_cast<std::size_t>(std::min_element(sums.begin(), sums.end()) - sums.begin());
   }
-  for (std::size_t i = 0; i < replicas_.size(); ++i) at_last_look_[i] = replicas_[i].output();
-  last_look_ = shaft;
-  handle_travel_since_look_ = 0.0;
-  have_look_ = true;
-}
-
-double LinearPlayHypotheses::meanError(std::size_t i) const {
-  return pairs_ > 0 && i < error_sum_.size() ? error_sum_[i] / pairs_ : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace cathnav::control

@@ -17,7 +17,10 @@
 // Samples inside the play (after a reversal, before the shaft has moved by engagement_threshold)
 // and inside the knob dead zone lie on no line and are not used. θ2 must be fed unwrapped
 // (continuous, e.g. integrated (3.4)), θ3 on the continuous branch [−π/2, 3π/2].
+#include <cmath>
 #include <deque>
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -154,6 +157,87 @@ class BendingLengthIdentifier {
   std::deque<double> samples_;
 };
 
+namespace detail {
+
+/// What KnobPlayIdentifier and LinearPlayHypotheses share: replica maps driven by the same
+/// handle positions, each charged, at every informative pair of consecutive looks, the absolute
+/// error of its predicted change of the measured output. `Output` reads a replica's output in
+/// the measurement's units (a stateless functor).
+template <class Map, class Output>
+class ReplicaBank {
+ public:
+  explicit ReplicaBank(double initial_input) : last_input_(initial_input) {}
+  template <class... Args>
+  void add(Args&&... args) {
+    replicas_.emplace_back(std::forward<Args>(args)...);
+    at_last_look_.push_back(0.0);
+    error_sum_.push_back(0.0);
+  }
+  /// A handle position the robot came to rest at; non-finite input is ignored.
+  void reached(double input) {
+    if (!std::isfinite(input)) return;
+    travel_since_look_ += std::abs(input - last_input_);
+    last_input_ = input;
+    for (auto& r : replicas_) r.update(input);
+  }
+  /// A measurement at the current position. The pair it closes is charged when the input moved
+  /// at least `min_travel` since the previous look (without motion every replica predicts no
+  /// change and the pair tells nothing apart) and some replica explains the change to within
+  /// `max_pair_error`; returns whether it was. Non-finite measurements are ignored.
+  bool look(double measured, double min_travel, double max_pair_error) {
+    if (!std::isfinite(measured)) return false;
+    bool charged = false;
+    if (have_look_ && travel_since_look_ >= min_travel) {
+      const double change = measured - last_look_;
+      bool explained = std::isinf(max_pair_error);
+      for (std::size_t i = 0; i < replicas_.size() && !explained; ++i) {
+        explained = std::abs(change - (Output{}(replicas_[i]) - at_last_look_[i])) <= max_pair_error;
+      }
+      if (explained) {
+        for (std::size_t i = 0; i < replicas_.size(); ++i) {
+          error_sum_[i] += std::abs(change - (Output{}(replicas_[i]) - at_last_look_[i]));
+        }
+        ++pairs_;
+        charged = true;
+      }
+    }
+    for (std::size_t i = 0; i < replicas_.size(); ++i) at_last_look_[i] = Output{}(replicas_[i]);
+    last_look_ = measured;
+    travel_since_look_ = 0.0;
+    have_look_ = true;
+    return charged;
+  }
+  /// The next look starts a new pair.
+  void breakChain() { have_look_ = false; }
+  std::size_t size() const { return replicas_.size(); }
+  const Map& replica(std::size_t i) const { return replicas_[i]; }
+  const std::vector<double>& errorSums() const { return error_sum_; }
+  int pairs() const { return pairs_; }
+  /// Mean absolute prediction error of replica i; NaN before any pair or for a bad index.
+  double meanError(std::size_t i) const {
+    return pairs_ > 0 && i < error_sum_.size() ? error_sum_[i] / pairs_ : std::numeric_limits<double>::quiet_NaN();
+  }
+
+ private:
+  std::vector<Map> replicas_;
+  std::vector<double> at_last_look_;  ///< each replica's output at the previous look
+  std::vector<double> error_sum_;
+  double travel_since_look_ = 0.0;
+  double last_input_;
+  double last_look_ = 0.0;
+  bool have_look_ = false;
+  int pairs_ = 0;
+};
+
+struct DeflectionOf {
+  double operator()(const DeflectionMap& m) const { return m.deflectionDeg(); }
+};
+struct PlayOutputOf {
+  double operator()(const LinearPlayMap& m) const { return m.output(); }
+};
+
+}  // namespace detail
+
 /// The knob's backlash factor k3 of (2.24) for the play model, by competing hypotheses: one
 /// replica DeflectionMap per candidate k3, all driven by the same knob positions the robot
 /// reached, each scored on how well it predicts the *change* of the measured deflection between
@@ -195,10 +279,10 @@ class KnobPlayIdentifier {
   double minBacklashDeg() const;
   /// Its dead zone θ0 (degrees); NaN before.
   double deadZoneDeg() const;
-  int informativePairs() const { return pairs_; }
+  int informativePairs() const { return bank_.pairs(); }
   /// Mean absolute prediction error (deg) of candidate i, for diagnostics.
-  double meanError(std::size_t i) const;
-  std::size_t candidates() const { return replicas_.size(); }
+  double meanError(std::size_t i) const { return bank_.meanError(i); }
+  std::size_t candidates() const { return bank_.size(); }
   double candidateK3(std::size_t i) const { return k3_[i]; }
   double candidateMinBacklashDeg(std::size_t i) const { return min_backlash_[i]; }
   double candidateDeadZoneDeg(std::size_t i) const { return dead_zone_[i]; }
@@ -211,14 +295,7 @@ class KnobPlayIdentifier {
   std::vector<double> dead_zone_;
   std::vector<char> nominal_dead_zone_;   ///< the candidate has the nominal θ0 (offset 0)
   std::size_t best_ = 0;                  ///< chooseBest() as of the last look
-  std::vector<DeflectionMap> replicas_;
-  std::vector<double> at_last_look_deg_;  ///< each replica's deflection at the previous look
-  std::vector<double> error_sum_deg_;
-  double knob_travel_since_look_deg_ = 0.0;
-  double last_knob_deg_ = 0.0;
-  double last_look_deg_ = 0.0;
-  bool have_look_ = false;
-  int pairs_ = 0;
+  detail::ReplicaBank<DeflectionMap, detail::DeflectionOf> bank_;
 };
 
 /// Slope and reversal backlash of a twist (2.25) or translation (2.26) map by competing
@@ -251,24 +328,17 @@ class LinearPlayHypotheses {
   /// A measured shaft coordinate (shaft units, any constant offset) at the current handle position.
   void addLook(double shaft);
   /// The next look starts a new pair (the measurement's offset changed between looks).
-  void breakChain() { have_look_ = false; }
-  int informativePairs() const { return pairs_; }
+  void breakChain() { bank_.breakChain(); }
+  int informativePairs() const { return bank_.pairs(); }
   /// The best candidate's map (parameters and play state) once min_pairs pairs exist; nullptr before.
-  const LinearPlayMap* best() const { return pairs_ < params_.min_pairs ? nullptr : &replicas_[best_]; }
-  std::size_t candidates() const { return replicas_.size(); }
-  double meanError(std::size_t i) const;
+  const LinearPlayMap* best() const { return bank_.pairs() < params_.min_pairs ? nullptr : &bank_.replica(best_); }
+  std::size_t candidates() const { return bank_.size(); }
+  double meanError(std::size_t i) const { return bank_.meanError(i); }
 
  private:
   Params params_;
-  std::vector<LinearPlayMap> replicas_;
-  std::vector<double> at_last_look_;
-  std::vector<double> error_sum_;
+  detail::ReplicaBank<LinearPlayMap, detail::PlayOutputOf> bank_;
   std::size_t best_ = 0;
-  double handle_travel_since_look_ = 0.0;
-  double last_handle_ = 0.0;
-  double last_look_ = 0.0;
-  bool have_look_ = false;
-  int pairs_ = 0;
 };
 
 }  // namespace cathnav::control

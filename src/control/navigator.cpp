@@ -857,9 +857,11 @@ void Navigator::identify(const model::ShaftJoints& q) {
 void Navigator::identifyTravel(const WindowMean& look) {
   // d1 moves O1, F's origin, along F's z; the bending joints do not move O1. In F, then, the
   // reference coil recedes by Δd1 along z as the catheter is inserted, and the breathing, which
-  // moves the base and the chamber together, cancels; the heart cycle's mean takes out the beat
-  // and the coil's sway. The coil's placement is an unknown offset: the identifier scores only
-  // changes between looks, and a task (for which the coil may have been moved) breaks the chain.
+  // moves the base and the chamber together, cancels; a full look's heart-cycle mean takes out
+  // the beat and the coil's sway (a quick look keeps up to a mm of it, which the identifier's
+  // absolute-error score tolerates; with full looks alone it converged too late in a thesis run).
+  // The coil's placement is an unknown offset: the identifier scores only changes between looks,
+  // and a task (for which the coil may have been moved) breaks the chain.
   if (!travel_id_) return;
   if (look.reference_samples == 0 || look.reference_samples < static_cast<int>(0.6 * look.samples)) {
     travel_id_->breakChain();

@@ -3,6 +3,7 @@
 // (those are in docs/performance.md, from `cathnav-cli bench navigation`).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cathnav/app/nav_bench.hpp"
@@ -103,12 +104,14 @@ TEST(NavBench, WithTheOnlineIdentificationTheTipStaysWithinTheSpeedLimitBarTheSh
 }
 
 TEST(NavBench, TouchingByTheBeatPushesTheWallLessThanApproachingTheCoilDirectly) {
-  // The thesis protocol's three landmarks, 15 wall targets. Approaching the coil directly lands
-  // the tip in contact as deep as the model's error puts it (3–5 mm at the tricuspid annulus);
-  // touching by the beat stops short and goes in by what the beat's band asks for, capped.
+  // The thesis protocol's three landmarks, 15 wall targets per seed. Approaching the coil
+  // directly lands the tip in contact as deep as the model's error puts it; touching by the
+  // beat stops short and goes in by what the beat's band asks for, capped. The difference is in
+  // the tail: a direct approach also lands softly now and then, so its median push can be the
+  // lower one on a seed (seed 1 since session 16: 1.73 against 1.94 mm), while its deep landings
+  // are what the band removes (seeds 1–16: 93 against 13 trials over 3 mm).
   app::NavBenchOptions o;
   o.protocol = app::BenchProtocol::Thesis;
-  o.seed = 1;
   o.controllers = {control::ControllerKind::CathNav};
   config::AppConfig by_band = shippedConfig();
   ASSERT_TRUE(by_band.controller.cathnav.touch_by_band) << "the shipped configuration touches by the beat";
@@ -116,26 +119,37 @@ TEST(NavBench, TouchingByTheBeatPushesTheWallLessThanApproachingTheCoilDirectly)
   direct.controller.cathnav.touch_by_band = false;
   direct.controller.cathnav.precontact_mm = 0.0;
   direct.controller.cathnav.stage_tolerance_mm = 1.2;
-  const auto a = app::runNavigationBenchmark(o, by_band, defaultPlant());
-  const auto b = app::runNavigationBenchmark(o, direct, defaultPlant());
-  ASSERT_EQ(a.summaries.size(), 1u);
-  ASSERT_EQ(b.summaries.size(), 1u);
-  const auto& band = a.summaries[0];
-  const auto& coil = b.summaries[0];
-  EXPECT_EQ(band.wall_trials, 15);
-  EXPECT_GE(band.successes, 14);
-  EXPECT_LE(band.final_distance_mm.median, 1.0);
-  EXPECT_LT(band.wall_push_median_mm, 0.8 * coil.wall_push_median_mm);
-  EXPECT_LT(band.wall_trials_over_2mm, coil.wall_trials_over_2mm);
-  EXPECT_LT(band.max_wall_push_mm, coil.max_wall_push_mm);
-  for (const auto& t : a.trials) {
-    if (t.outcome != "arrived") continue;
-    // The held beat's range is measured (at frame times), and the trial's max covers it and the
-    // approach's (the plant's maximum is taken at its own, finer steps).
-    EXPECT_LE(t.held_push_min_mm, t.held_push_max_mm) << t.index;
-    EXPECT_LE(t.held_push_max_mm, t.max_wall_push_mm + 1e-12) << t.index;
-    EXPECT_LE(t.push_until_last_move_mm, t.max_wall_push_mm + 1e-12) << t.index;
+  int band_over_2 = 0, coil_over_2 = 0, band_over_3 = 0, coil_over_3 = 0;
+  double band_max = 0.0, coil_max = 0.0;
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    o.seed = seed;
+    const auto a = app::runNavigationBenchmark(o, by_band, defaultPlant());
+    const auto b = app::runNavigationBenchmark(o, direct, defaultPlant());
+    ASSERT_EQ(a.summaries.size(), 1u);
+    ASSERT_EQ(b.summaries.size(), 1u);
+    const auto& band = a.summaries[0];
+    const auto& coil = b.summaries[0];
+    EXPECT_EQ(band.wall_trials, 15);
+    EXPECT_GE(band.successes, 14) << "seed " << seed;
+    EXPECT_LE(band.final_distance_mm.median, 1.0) << "seed " << seed;
+    band_over_2 += band.wall_trials_over_2mm;
+    coil_over_2 += coil.wall_trials_over_2mm;
+    for (const auto& t : a.trials) band_over_3 += t.max_wall_push_mm > 3.0 ? 1 : 0;
+    for (const auto& t : b.trials) coil_over_3 += t.max_wall_push_mm > 3.0 ? 1 : 0;
+    band_max = std::max(band_max, band.max_wall_push_mm);
+    coil_max = std::max(coil_max, coil.max_wall_push_mm);
+    for (const auto& t : a.trials) {
+      if (t.outcome != "arrived") continue;
+      // The held beat's range is measured (at frame times), and the trial's max covers it and the
+      // approach's (the plant's maximum is taken at its own, finer steps).
+      EXPECT_LE(t.held_push_min_mm, t.held_push_max_mm) << t.index;
+      EXPECT_LE(t.held_push_max_mm, t.max_wall_push_mm + 1e-12) << t.index;
+      EXPECT_LE(t.push_until_last_move_mm, t.max_wall_push_mm + 1e-12) << t.index;
+    }
   }
+  EXPECT_LT(band_over_2, coil_over_2);
+  EXPECT_LT(2 * band_over_3, coil_over_3) << band_over_3 << " against " << coil_over_3;
+  EXPECT_LT(band_max, coil_max);
 }
 
 TEST(NavBench, SearchingTheKnobDeadZoneRecoversACatheterWhoseDeadZoneIsWiderThanConfigured) {

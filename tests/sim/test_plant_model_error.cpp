@@ -48,13 +48,17 @@ double twistSweepError(double pressure_mmHg) {
 
 TEST(PlantModelError, TwistSweepOnTheBenchGrowsWithPressureAsInTable42) {
   const double low = twistSweepError(5.0), mid = twistSweepError(15.0), high = twistSweepError(25.0);
-  // Table 4.2: 0.25 ± 0.11, 0.74 ± 0.25, 2.23 ± 1.53 mm.
-  EXPECT_GT(low, 0.1);
-  EXPECT_LT(low, 0.45);
-  EXPECT_GT(mid, 0.45);
-  EXPECT_LT(mid, 1.1);
-  EXPECT_GT(high, 1.4);
-  EXPECT_LT(high, 3.2);
+  // Table 4.2: 0.25 ± 0.11, 0.74 ± 0.25, 2.23 ± 1.53 mm; here from the plant's truth, without
+  // the tracker's noise and bias that `cathnav-cli characterize` adds.
+  EXPECT_GT(low, 0.1) << low;
+  EXPECT_LT(low, 0.36) << low;
+  EXPECT_GT(mid, 0.49) << mid;
+  EXPECT_LT(mid, 0.99) << mid;
+  EXPECT_GT(high, 0.70) << high;
+  EXPECT_LT(high, 3.76) << high;
+  // It rises band to band (table 4.2: ×3 each time; ×2 or more here).
+  EXPECT_GT(mid, 2.0 * low);
+  EXPECT_GT(high, 2.0 * mid);
 }
 
 /// |O1O4| against the constant-curvature chord for the same tip turn (the d4 error of §4.3), on

@@ -65,6 +65,6 @@ awk -v secs="$SECONDS_TO_RUN" '
     if (over50 > 0) printf "  later than 50 ms at CLOCK_MONOTONIC s:%s\n", stamps
     if (worst <= 5000) { print "host-latency: PASS: every wake-up within 5 ms, inside the 40 Hz frame'"'"'s slack"; exit 0 }
     if (worst <= 50000) print "host-latency: FAIL: wake-ups later than 5 ms; tracker frame numbers can be skipped"
-    else print "host-latency: FAIL: wake-ups later than 50 ms; BX replies can time out and the watchdog (R4) hold the motion"
+    else print "host-latency: FAIL: wake-ups later than 50 ms; tracker replies can time out and the watchdog (R4) hold the motion"
     exit 1
   }' "$out"

@@ -223,6 +223,7 @@ double AuroraThread::pollOnce() {
     case TrackerPoll::Status::Frame: {
       const PoseFrame& f = r.frame;
       if (!frame_clock_) frame_clock_.emplace(period, options_.frame_clock_resolution_s);
+      if (f.late_reply) frame_clock_->reset();  // its request time bounds nothing: lock on afresh
       if (last_frame_number_ && f.frame_number == *last_frame_number_) {
         // The tracker has not produced the next frame yet: we are early on its clock.
         ++health_.frames_repeated;

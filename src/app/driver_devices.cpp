@@ -109,6 +109,7 @@ TrackerPoll AuroraTracker::poll() {
   PoseFrame& f = p.frame;
   f.requested_s = requested;
   f.received_s = r.frame.host_time_s;
+  f.late_reply = r.frame.late;
   f.system_status = r.frame.reply.system_status;
   f.frame_number = r.frame.frame_number ? *r.frame.frame_number : ++synthetic_frame_;
   for (int role = 0; role < 3; ++role) {

@@ -103,6 +103,7 @@ double AuroraDriver::trackingReplyTimeout_s() const {
 // ---------------------------------------------------------------------------------------
 
 AuroraDriver::Reply AuroraDriver::exchangeOnce(const std::string& command, bool expect_binary, double timeout_s) {
+  reply_owed_ = false;  // whatever is still owed is a stale reply to this command (readReply skips it)
   line_->discardInput();
   buffer_.clear();
   const double write_timeout_s = 0.2 + 20.0 * static_cast<double>(command.size()) / static_cast<double>(baud_);
@@ -409,14 +410,37 @@ PollResult AuroraDriver::badFrame(PollStatus status, std::string problem) {
   return result;
 }
 
+std::optional<AuroraDriver::Reply> AuroraDriver::readOwedReply(bool binary) {
+  reply_owed_ = false;
+  try {
+    // Bytes already received stay in buffer_: the owed reply may be half-way through.
+    return readReply(binary ? "BX" : "TX", binary, clock_.now_s() + resyncGrace_s());
+  } catch (const SerialTimeout&) {
+    return std::nullopt;  // lost, or the device is still busy: a new command goes out
+  } catch (const CorruptReply&) {
+    ++stats_.stale_tails_skipped;  // the tail of the owed reply, cut by the deadline
+    return std::nullopt;
+  }
+}
+
 PollResult AuroraDriver::poll() {
   lifecycle_.require(DeviceState::Active, "tracking poll");
   const bool binary = config_.reply_format == AuroraReplyFormat::Binary;
   Reply reply;
+  bool late = false;
   try {
-    reply = exchangeOnce(poll_command_, binary, trackingReplyTimeout_s());
+    if (reply_owed_) {
+      if (std::optional<Reply> owed = readOwedReply(binary)) {
+        reply = std::move(*owed);
+        late = true;
+        ++stats_.late_replies_used;
+      }
+    }
+    if (!late) reply = exchangeOnce(poll_command_, binary, trackingReplyTimeout_s());
   } catch (const SerialTimeout& e) {
-    // A late reply may still arrive: the next exchange skips its tail (exchangeOnce).
+    // The device may only be late: the next poll first reads the reply it still owes
+    // (readOwedReply) before it sends another command.
+    reply_owed_ = true;
     return badFrame(PollStatus::Timeout, e.what());
   } catch (const CorruptReply& e) {
     drainUntilQuiet(0.002, 0.5 * pollPeriod_s());
@@ -430,6 +454,7 @@ PollResult AuroraDriver::poll() {
   }
   PollResult result;
   result.frame.host_time_s = clock_.now_s();
+  result.frame.late = late;
   try {
     if (reply.frame.form == aurora::ReplyForm::Ascii && reply.status.kind == ReplyKind::Error) {
       return badFrame(PollStatus::BadReply, std::string("tracking poll answered with ERROR") +

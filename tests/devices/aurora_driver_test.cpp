@@ -337,6 +337,48 @@ TEST_F(AuroraDriverTest, TheTailOfALateReplyBeforeTheNextReplyIsSkippedNotCounte
   EXPECT_GE(d->stats().garbage_bytes, tail.size());
 }
 
+TEST_F(AuroraDriverTest, AfterATimeoutTheNextPollReadsTheOwedReplyInsteadOfSendingASecondCommand) {
+  // A device (or host) stalled past the deadline still answers the command it was sent. A second
+  // command would queue a second reply behind it, and the polls after it would each read their
+  // predecessor's reply until a discard caught up. So the poll after a timeout reads first.
+  config.reply_format = AuroraReplyFormat::Text;
+  auto d = startTracking();
+  const std::size_t writes_before = lines.back()->writes.size();
+  const std::uint64_t garbage_before = d->stats().garbage_bytes;
+  reply_delay_s = d->trackingReplyTimeout_s() + 0.010;  // 10 ms past the deadline
+  ASSERT_EQ(d->poll().status, PollStatus::Timeout);
+  reply_delay_s = 0.002;
+  const PollResult late = d->poll();
+  ASSERT_EQ(late.status, PollStatus::Frame) << late.problem;
+  EXPECT_TRUE(late.frame.late);
+  EXPECT_EQ(lines.back()->writes.size(), writes_before + 1);  // still one command for one reply
+  EXPECT_EQ(d->stats().late_replies_used, 1u);
+  EXPECT_EQ(d->stats().consecutive_bad, 0);
+
+  const PollResult next = d->poll();
+  ASSERT_EQ(next.status, PollStatus::Frame) << next.problem;
+  EXPECT_FALSE(next.frame.late);
+  EXPECT_EQ(lines.back()->writes.size(), writes_before + 2);
+  EXPECT_EQ(d->stats().stale_tails_skipped, 0u);
+  EXPECT_EQ(d->stats().garbage_bytes, garbage_before);
+}
+
+TEST_F(AuroraDriverTest, AnOwedReplyThatNeverComesDelaysTheNextCommandByOneReplyTimeOnly) {
+  auto d = startTracking();
+  scu.drop_next = 1;  // the reply is lost, not late
+  ASSERT_EQ(d->poll().status, PollStatus::Timeout);
+  const std::size_t writes_before = lines.back()->writes.size();
+  const double t0 = clock.now_s();
+  const PollResult r = d->poll();
+  ASSERT_EQ(r.status, PollStatus::Frame) << r.problem;
+  EXPECT_FALSE(r.frame.late);
+  EXPECT_EQ(lines.back()->writes.size(), writes_before + 1);
+  // The wait: one BX reply of three tools on the wire at 115200 Bd plus 5 ms, then the exchange.
+  const double reply_wire_s = (11 + 3 * 42) * 10.0 / 115200.0;
+  EXPECT_LE(clock.now_s() - t0, 0.005 + reply_wire_s + reply_delay_s + 1e-9);
+  EXPECT_EQ(d->stats().late_replies_used, 0u);
+}
+
 TEST_F(AuroraDriverTest, ACorruptReplyWithNothingAfterItIsStillABadFrameWithinTheResyncGrace) {
   config.reply_format = AuroraReplyFormat::Text;
   auto d = startTracking();

@@ -52,6 +52,10 @@ struct PoseFrame {
   double received_s = 0.0;
   /// Time the driver's request was written: received_s − request_s is the round trip.
   double requested_s = 0.0;
+  /// The reply was owed to an earlier, timed-out request and read without a new one, so
+  /// requested_s says nothing about when its frame was current (AuroraThread's frame clock
+  /// starts afresh from it).
+  bool late_reply = false;
   /// The tracker's own frame counter (TX/BX). Equal to the previous frame's: no new data.
   std::uint32_t frame_number = 0;
   std::uint16_t system_status = 0;  ///< raw system-status bits of the reply

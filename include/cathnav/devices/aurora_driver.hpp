@@ -71,6 +71,9 @@ struct AuroraFrame {
   aurora::TrackingReply reply;
   std::optional<std::uint32_t> frame_number;  ///< highest handle frame number in the reply
   bool fresh = false;  ///< frame_number advanced since the previous good frame
+  /// The reply owed to the previous poll, which had timed out: read without sending a new
+  /// command, so it says nothing about when this poll's request went out.
+  bool late = false;
 };
 
 enum class PollStatus {
@@ -96,6 +99,7 @@ struct AuroraLinkStats {
   std::uint64_t garbage_bytes = 0;    ///< bytes skipped while resynchronizing
   std::uint64_t stale_tails_skipped = 0;  ///< rejected frames followed by a valid reply (a late reply's tail)
   std::uint64_t stale_replies_skipped = 0;  ///< data replies where only OKAY/ERROR fits (a late tracking reply)
+  std::uint64_t late_replies_used = 0;  ///< replies owed to a timed-out poll, read by the next poll instead of a new command
   int consecutive_bad = 0;
 };
 
@@ -160,6 +164,8 @@ class AuroraDriver {
   void closeLine() noexcept;
   void restoreUnitBestEffort() noexcept;
   PollResult badFrame(PollStatus status, std::string problem);
+  /// After a poll timed out: the reply it is owed, if it comes within one reply's wire time.
+  std::optional<Reply> readOwedReply(bool binary);
 
   AuroraDriverConfig config_;
   ChannelOpener open_line_;
@@ -168,6 +174,11 @@ class AuroraDriver {
   std::unique_ptr<ByteChannel> line_;
   unsigned baud_ = 9600;
   bool tracking_ = false;
+  /// The last tracking poll timed out with its command unanswered. A device that was only late
+  /// (a busy host, a stalled line) still answers it; a second command sent now would queue a
+  /// second reply behind the first, and every later poll would read its predecessor's reply
+  /// until the discard before a write caught up, skipping a frame on the way.
+  bool reply_owed_ = false;
   std::string buffer_;
   std::vector<AuroraTool> tools_;
   aurora::FirmwareVersion firmware_;

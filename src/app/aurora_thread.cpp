@@ -223,14 +223,17 @@ double AuroraThread::pollOnce() {
     case TrackerPoll::Status::Frame: {
       const PoseFrame& f = r.frame;
       if (!frame_clock_) frame_clock_.emplace(period, options_.frame_clock_resolution_s);
-      if (f.late_reply) frame_clock_->reset();  // its request time bounds nothing: lock on afresh
+      // A reply owed to a timed-out poll was composed at some unknown time before it was read:
+      // its request time bounds nothing, so it must not seed the lock. The estimate starts afresh
+      // from the next exchange, which goes out at once.
+      if (f.late_reply) frame_clock_->reset();
       if (last_frame_number_ && f.frame_number == *last_frame_number_) {
         // The tracker has not produced the next frame yet: we are early on its clock.
         ++health_.frames_repeated;
         frame_clock_->onRepeat(f.frame_number, f.requested_s);
         return now + options_.repeat_retry_s;
       }
-      frame_clock_->onFresh(f.frame_number, f.requested_s);
+      if (!f.late_reply) frame_clock_->onFresh(f.frame_number, f.requested_s);
       if (last_frame_number_) {
         const std::uint32_t step = f.frame_number - *last_frame_number_;
         if (step > 1 && step < 0x80000000u) {
@@ -252,7 +255,7 @@ double AuroraThread::pollOnce() {
       if (sink_) sink_->trackerFrame(f);
       frames_out_.publish(f);
       publishStatus();
-      return frame_clock_->nextRequest_s();
+      return f.late_reply ? now : frame_clock_->nextRequest_s();
     }
     case TrackerPoll::Status::Rejected:
     case TrackerPoll::Status::Timeout: {

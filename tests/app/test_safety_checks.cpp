@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cathnav/app/device_error_policy.hpp"
@@ -318,6 +319,61 @@ TEST(FrameClockEstimate, AContradictionRestartsTheEstimateInsteadOfWaitingForeve
   EXPECT_NEAR(est.latest_s(), 1.055, 1e-12);
   est.onFresh(11, 1.040);
   EXPECT_GE(est.nextRequest_s(), 1.040);
+}
+
+namespace {
+/// A TX:0801 poll for three tools at 115200 Bd: the SCU takes the frame current 0.7 ms after the
+/// request goes out, and the reply's last byte arrives 19.5 ms after it. The poller requests at
+/// the estimate's time (or as soon as the line is free), retries a repeat 3 ms after its reply,
+/// and about every 80 frames is disturbed: the estimate is reset, and the next frame is seeded
+/// with a request time `seed_error_s` later than the moment its frame was taken. That is what a
+/// reply read after a timeout does when its own request time is used (AuroraThread).
+int skippedFramesWithDisturbances(double seed_error_s) {
+  const double period = 0.025, phase = 0.0137, wire = 0.0195, taken_after = 0.0007;
+  auto frameAt = [&](double r) { return static_cast<std::uint32_t>(std::floor((r + taken_after - phase) / period)); };
+  FrameClockEstimate est(period, 0.002);
+  double r = 1.0;
+  std::uint32_t last = frameAt(r);
+  est.onFresh(last, r);
+  double next = est.nextRequest_s(), line_free = r + wire;
+  int skips = 0;
+  for (int i = 0; i < 20000; ++i) {
+    r = std::max(next, line_free);
+    const std::uint32_t n = frameAt(r);
+    line_free = r + wire;
+    if (n == last) {
+      est.onRepeat(n, r);
+      next = line_free + 0.003;
+      continue;
+    }
+    skips += static_cast<int>(n - last - 1);
+    last = n;
+    if (i % 80 == 79) {
+      est.reset();
+      if (seed_error_s > 0.0) {
+        est.onFresh(n, r + seed_error_s);
+        next = est.nextRequest_s();
+      } else {
+        next = line_free;  // not seeded: the next exchange goes out at once and seeds the lock
+      }
+      continue;
+    }
+    est.onFresh(n, r);
+    next = est.nextRequest_s();
+  }
+  return skips;
+}
+}  // namespace
+
+TEST(FrameClockEstimate, AfterAResetTheLockSeededByTheNextExchangeSkipsNoFrame) {
+  EXPECT_EQ(skippedFramesWithDisturbances(0.0), 0);
+}
+
+TEST(FrameClockEstimate, ALockSeededByALateRepliesRequestTimeSkipsFrames) {
+  // Why AuroraThread does not feed a late reply (one owed to a timed-out poll) to the estimate:
+  // its request time can be tens of ms after its frame was taken, and the lock then aims past a
+  // tick. This is the single skip seen 80-300 ms after a timeout in the GUI soaks.
+  EXPECT_GT(skippedFramesWithDisturbances(0.040), 100);
 }
 
 // ---- ControlTimingMonitor (R13) -------------------------------------------------------------

@@ -177,7 +177,7 @@ class AuroraDriver {
   /// The last tracking poll timed out with its command unanswered. A device that was only late
   /// (a busy host, a stalled line) still answers it; a second command sent now would queue a
   /// second reply behind the first, and every later poll would read its predecessor's reply
-  /// until the discard before a write caught up, skipping a frame on the way.
+  /// until the discard before a write caught up (docs/devices.md).
   bool reply_owed_ = false;
   std::string buffer_;
   std::vector<AuroraTool> tools_;

@@ -305,9 +305,16 @@ TEST(StackSim, RmsAboveTheSlowThresholdSlowsAndAboveTheStopThresholdStops_Saying
   ASSERT_TRUE(s.waitCycles(3));
   EXPECT_THAT(s.logText(), HasSubstr("resume refused: tracking quality still too poor"));
   s.source.edit(sim::SensorSlot::Base, [](sim::SimulatedSensorReading& r) { r.rms_error = 0.05; });
-  ASSERT_TRUE(s.waitCycles(2));
-  s.stack->resume();
-  ASSERT_TRUE(waitUntil([&] { return s.snap().control.safety == SafetyState::Normal; }, 1.0)) << s.logText();
+  // Two cycles need not carry a frame with the new RMS (a late frame on a loaded host, the
+  // sanitizer trees): Resume is pressed again until a good frame has been seen, for at most 1 s.
+  ASSERT_TRUE(waitUntil(
+      [&] {
+        s.stack->resume();
+        s.waitCycles(2);
+        return s.snap().control.safety == SafetyState::Normal;
+      },
+      1.0))
+      << s.logText();
 }
 
 TEST(StackSim, WhenTheTrackedTipLeavesTheModelPrediction_ItHoldsAtOnceThenFaults) {

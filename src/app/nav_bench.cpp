@@ -53,15 +53,39 @@ void VirtualCathLab::stepPlant(double t_s) {
   const sim::PlantTruth tr = plant_.truth();
   max_wall_push_mm_ = std::max(max_wall_push_mm_, tr.wall_push_mm);
   if (!cfg_.robot.withinLimits(h)) ++limit_violations_;
+  // The free tip for the joints of now, in one fixed physiological state (the plant's at t = 0):
+  // heartbeat and breathing are then the same for every sample and drop out of the differences,
+  // at one shape evaluation per plant step that changed the joints (two, at the instant of each
+  // sample, took 40 % of the benchmark's run time; sampling every 10 or 20 ms instead missed the
+  // speed peaks by up to 0.9 mm/s).
+  const Eigen::Vector3d q = tr.joints.asVector();
+  if (!free_tip_valid_ || q != free_tip_joints_) {
+    free_tip_ = plant_.freeTipFor(tr.joints, 0.0);
+    free_tip_joints_ = q;
+    free_tip_valid_ = true;
+  }
+  // Acceleration: the second difference over two windows, through the sample nearest their
+  // middle (the plant steps every frame while idle, every fine step while a stage moves, so the
+  // spacing is uneven). Idle samples count: a ramp from rest starts from one.
+  accel_tips_.emplace_back(t_s, free_tip_);
+  while (accel_tips_.size() > 3 && t_s - accel_tips_[1].first >= 2.0 * kTipSpeedWindow_s - 1e-9) accel_tips_.pop_front();
+  if (accel_tips_.size() >= 3 && t_s - accel_tips_.front().first >= 2.0 * kTipSpeedWindow_s - 1e-9) {
+    const double mid_t = 0.5 * (t_s + accel_tips_.front().first);
+    std::size_t k = 1;
+    for (std::size_t i = 2; i + 1 < accel_tips_.size(); ++i) {
+      if (std::abs(accel_tips_[i].first - mid_t) < std::abs(accel_tips_[k].first - mid_t)) k = i;
+    }
+    const auto& [t0, p0] = accel_tips_.front();
+    const auto& [t1, p1] = accel_tips_[k];
+    const auto& [t2, p2] = accel_tips_.back();
+    const Eigen::Vector3d a = 2.0 * ((p2 - p1) / (t2 - t1) - (p1 - p0) / (t1 - t0)) / (t2 - t0);
+    max_robot_tip_accel_mm_s2_ = std::max(max_robot_tip_accel_mm_s2_, a.norm());
+  }
   if (!busy_) {
     recent_tips_.clear();
     return;
   }
-  // The free tip for the joints of now, in one fixed physiological state (the plant's at t = 0):
-  // heartbeat and breathing are then the same for every sample and drop out of the differences,
-  // at one shape evaluation per plant step (two, at the instant of each sample, took 40 % of the
-  // benchmark's run time; sampling every 10 or 20 ms instead missed the peaks by up to 0.9 mm/s).
-  recent_tips_.emplace_back(t_s, plant_.freeTipFor(tr.joints, 0.0));
+  recent_tips_.emplace_back(t_s, free_tip_);
   while (recent_tips_.size() > 2 && t_s - recent_tips_[1].first >= kTipSpeedWindow_s - 1e-9) recent_tips_.pop_front();
   const double w = t_s - recent_tips_.front().first;
   if (w >= kTipSpeedWindow_s - 1e-9) {
@@ -187,6 +211,7 @@ void VirtualCathLab::resetTrialCounters() {
   max_wall_push_mm_ = 0.0;
   limit_violations_ = 0;
   max_robot_tip_speed_mm_s_ = 0.0;
+  max_robot_tip_accel_mm_s2_ = 0.0;
 }
 
 model::CalibrationVectors VirtualCathLab::calibrate(const config::CalibrationConfig& rule) {
@@ -405,6 +430,21 @@ std::vector<TargetSpec> addRandomTargets(sim::CathLabPlant& plant, int count, st
   return out;
 }
 
+/// What keeping the tip on a target through the beat would ask of the robot: at the true shaft
+/// joints the trial arrived with, the free tip and the target move with the physiology alone; the
+/// robot would have to move the tip by the difference, −(v(t) − mean v). Sampled over one heart
+/// period from `t0_s` without stepping the plant (freeTipFor and the target are functions of t).
+PeakRates beatFollowDemand(const sim::CathLabPlant& plant, const TargetSpec& spec, double t0_s, double period_s,
+                           double dt_s) {
+  const model::ShaftJoints q = plant.truth().joints;
+  std::vector<Eigen::Vector3d> v;
+  for (double t = t0_s; t <= t0_s + period_s + 1e-9; t += dt_s) {
+    const Eigen::Vector3d goal = spec.on_wall ? plant.landmarkTouchPoint(spec.name, t) : plant.landmarkWallPoint(spec.name, t);
+    v.push_back(plant.freeTipFor(q, t) - goal);
+  }
+  return peakRates(v, dt_s);
+}
+
 struct RunContext {
   const NavBenchOptions& options;
   const config::AppConfig& cfg;
@@ -580,9 +620,15 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     r.final_distance_tracker_mm = tracker_avg.value();
     r.final_offset_mm = truth_vec.offset();
     r.motion_floor_mm = truth_vec.spread();
+    if (t_arrived >= 0.0) {
+      const PeakRates follow = beatFollowDemand(lab.plant(), spec, t_arrived, heart_T, dt);
+      r.follow_speed_mm_s = follow.speed;
+      r.follow_accel_mm_s2 = follow.accel;
+    }
     r.max_wall_push_mm = lab.maxWallPush_mm();
     if (!std::isfinite(r.push_until_last_move_mm)) r.push_until_last_move_mm = r.max_wall_push_mm;
     r.max_robot_tip_speed_mm_s = lab.maxRobotTipSpeed_mm_s();
+    r.max_robot_tip_accel_mm_s2 = lab.maxRobotTipAccel_mm_s2();
     r.limit_violations = lab.limitViolations();
     r.moves = static_cast<int>(nav.status().moves_issued - moves0);
     r.travel_slope = nav.status().travel_slope;
@@ -620,7 +666,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
 NavControllerSummary summarize(control::ControllerKind kind, const std::vector<NavTrial>& trials) {
   NavControllerSummary s;
   s.controller = kind;
-  std::vector<double> fin, dur, ini, fin_t, ini_t, ratio, offset, motion, wall_push;
+  std::vector<double> fin, dur, ini, fin_t, ini_t, ratio, offset, motion, wall_push, follow_v, follow_a;
   for (const auto& r : trials) {
     if (r.controller != kind) continue;
     ++s.trials;
@@ -639,8 +685,12 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
       ++s.wall_trials;
       s.wall_trials_over_2mm += r.max_wall_push_mm > 2.0;
       wall_push.push_back(r.max_wall_push_mm);
+    } else if (std::isfinite(r.follow_accel_mm_s2)) {
+      follow_v.push_back(r.follow_speed_mm_s);
+      follow_a.push_back(r.follow_accel_mm_s2);
     }
     s.max_robot_tip_speed_mm_s = std::max(s.max_robot_tip_speed_mm_s, r.max_robot_tip_speed_mm_s);
+    s.max_robot_tip_accel_mm_s2 = std::max(s.max_robot_tip_accel_mm_s2, r.max_robot_tip_accel_mm_s2);
     if (std::isfinite(r.lower_bound_s) && r.lower_bound_s > 0.0) ratio.push_back(r.duration_s / r.lower_bound_s);
   }
   s.final_distance_mm = figuresOf(fin);
@@ -651,6 +701,11 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
   s.initial_distance_tracker_mm = figuresOf(ini_t);
   s.final_offset_mm = figuresOf(offset);
   s.motion_floor_mm = figuresOf(motion);
+  s.interior_trials = static_cast<int>(follow_a.size());
+  if (!follow_a.empty()) {
+    s.follow_speed_mm_s = figuresOf(follow_v);
+    s.follow_accel_mm_s2 = figuresOf(follow_a);
+  }
   s.duration_over_bound_median = ratio.empty() ? kNaN : model::stats::median(ratio);
   std::vector<std::string> names;
   for (const auto& r : trials) {
@@ -681,6 +736,17 @@ NavControllerSummary summarize(control::ControllerKind kind, const std::vector<N
 }
 
 }  // namespace
+
+PeakRates peakRates(const std::vector<Eigen::Vector3d>& samples, double dt_s) {
+  if (!(dt_s > 0.0)) throw std::invalid_argument("peakRates: dt_s must be > 0");
+  if (samples.size() < 3) return {kNaN, kNaN};
+  PeakRates r;
+  for (std::size_t i = 1; i + 1 < samples.size(); ++i) {
+    r.speed = std::max(r.speed, (samples[i + 1] - samples[i - 1]).norm() / (2.0 * dt_s));
+    r.accel = std::max(r.accel, (samples[i + 1] - 2.0 * samples[i] + samples[i - 1]).norm() / (dt_s * dt_s));
+  }
+  return r;
+}
 
 NavBenchReport runNavigationBenchmark(const NavBenchOptions& options, const config::AppConfig& cfg,
                                       const sim::PlantParams& plant, const std::function<void(const NavTrial&)>& on_trial) {

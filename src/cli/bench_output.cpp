@@ -50,7 +50,7 @@ void printTrialLine(std::ostream& os, const app::NavTrial& r) {
      << num(r.final_distance_mm) << " mm (tracker " << std::setw(5) << num(r.final_distance_tracker_mm) << "; offset "
      << num(r.final_offset_mm) << ", motion " << num(r.motion_floor_mm) << ")  "
      << std::setw(6) << num(r.duration_s, 1) << " s  bound " << num(r.lower_bound_s, 2) << " s  push "
-     << num(r.max_wall_push_mm) << " mm (until the last move ended " << num(r.push_until_last_move_mm) << "; held beat " << num(r.held_push_min_mm) << "-" << num(r.held_push_max_mm) << ")  tip " << num(r.max_robot_tip_speed_mm_s, 1) << " mm/s  moves " << r.moves << "  "
+     << num(r.max_wall_push_mm) << " mm (until the last move ended " << num(r.push_until_last_move_mm) << "; held beat " << num(r.held_push_min_mm) << "-" << num(r.held_push_max_mm) << ")  tip " << num(r.max_robot_tip_speed_mm_s, 1) << " mm/s " << num(r.max_robot_tip_accel_mm_s2, 0) << " mm/s^2  moves " << r.moves << "  "
      << (r.success ? "success" : "FAIL") << '\n';
 }
 
@@ -80,6 +80,16 @@ void printNavigationReport(std::ostream& os, const app::NavBenchReport& rep) {
        << "   (tracker median " << num(s.final_distance_tracker_mm.median) << ")\n";
     os << "    of which, medians: static offset " << num(s.final_offset_mm.median) << ", heart/breathing motion of tip vs target "
        << num(s.motion_floor_mm.median) << " (the distance left with the cycle mean on target)\n";
+    if (s.interior_trials > 0) {
+      // What taking the floor away would ask of the robot at the interior targets: the tip would
+      // have to move with the beat, faster than the tip-speed limit allows and with more
+      // acceleration than the VXM's ramps gave it in the same run.
+      os << "    following the beat at the " << s.interior_trials << " interior targets would take tip speeds of median "
+         << num(s.follow_speed_mm_s.median, 1) << " mm/s (p95 " << num(s.follow_speed_mm_s.p95, 1) << ") and accelerations of median "
+         << num(s.follow_accel_mm_s2.median, 0) << " mm/s^2 (p95 " << num(s.follow_accel_mm_s2.p95, 0) << "); the tip-speed limit is "
+         << num(rep.max_tip_speed_mm_s, 0) << " mm/s, and the robot moved the tip at up to " << num(s.max_robot_tip_accel_mm_s2, 0)
+         << " mm/s^2\n";
+    }
     os << "  duration s:        mean " << num(s.duration_s.mean) << "  sd " << num(s.duration_s.sd) << "  median "
        << num(s.duration_s.median) << "  p95 " << num(s.duration_s.p95) << "\n";
     os << "  limit violations " << s.limit_violations << ", max wall push " << num(s.max_wall_push_mm)
@@ -90,7 +100,8 @@ void printNavigationReport(std::ostream& os, const app::NavBenchReport& rep) {
     }
     os << "  fastest robot-driven tip motion " << num(s.max_robot_tip_speed_mm_s) << " mm/s (over "
        << num(app::VirtualCathLab::kTipSpeedWindow_s * 1000.0, 0) << " ms, the plant's shape; limit "
-       << num(rep.max_tip_speed_mm_s, 0) << " mm/s)\n";
+       << num(rep.max_tip_speed_mm_s, 0) << " mm/s), largest acceleration " << num(s.max_robot_tip_accel_mm_s2, 0)
+       << " mm/s^2 (over two such windows; the VXM ramps set it)\n";
   }
   const app::NavControllerSummary* b = nullptr;
   const app::NavControllerSummary* c = nullptr;

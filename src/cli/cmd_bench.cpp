@@ -41,12 +41,18 @@ std::string navigationJson(const app::NavBenchReport& rep) {
     writeFigures(j, "duration_s", s.duration_s);
     writeFigures(j, "final_offset_mm", s.final_offset_mm);
     writeFigures(j, "motion_floor_mm", s.motion_floor_mm);
+    if (s.interior_trials > 0) {
+      j.field("interior_trials", s.interior_trials);
+      writeFigures(j, "follow_beat_speed_mm_s", s.follow_speed_mm_s);
+      writeFigures(j, "follow_beat_accel_mm_s2", s.follow_accel_mm_s2);
+    }
     j.field("limit_violations", s.limit_violations);
     j.field("max_wall_push_mm", s.max_wall_push_mm);
     j.field("wall_push_median_mm", s.wall_push_median_mm);
     j.field("wall_trials", s.wall_trials);
     j.field("wall_trials_over_2mm", s.wall_trials_over_2mm);
     j.field("max_robot_tip_speed_mm_s", s.max_robot_tip_speed_mm_s);
+    j.field("max_robot_tip_accel_mm_s2", s.max_robot_tip_accel_mm_s2);
     j.endObject();
   }
   j.endObject();

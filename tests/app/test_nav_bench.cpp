@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <vector>
 
 #include "cathnav/app/nav_bench.hpp"
 #include "cathnav/config/app_config.hpp"
@@ -17,6 +19,59 @@ using namespace cathnav;
 
 using app::testing::defaultPlant;
 using app::testing::shippedConfig;
+
+TEST(NavBenchPeakRates, ACircleAtConstantSpeedGivesTheCentralDifferencesExactly) {
+  // On a circle the central differences have the same length at every sample:
+  // speed A·sin(ω·dt)/dt and acceleration A·(2 − 2·cos(ω·dt))/dt², which tend to A·ω and A·ω².
+  const double A = 2.0, w = 2.0 * 3.14159265358979 * 1.5, dt = 0.025;
+  std::vector<Eigen::Vector3d> v;
+  for (int k = 0; k < 40; ++k) v.emplace_back(5.0 + A * std::cos(w * k * dt), -3.0 + A * std::sin(w * k * dt), 7.0);
+  const app::PeakRates r = app::peakRates(v, dt);
+  EXPECT_NEAR(r.speed, A * std::sin(w * dt) / dt, 1e-9);
+  EXPECT_NEAR(r.accel, A * (2.0 - 2.0 * std::cos(w * dt)) / (dt * dt), 1e-9);
+  EXPECT_NEAR(r.speed, A * w, 0.02 * A * w);
+  EXPECT_NEAR(r.accel, A * w * w, 0.02 * A * w * w);
+}
+
+TEST(NavBenchPeakRates, AStillSignalHasNoRatesAndTooFewSamplesHaveNone) {
+  const std::vector<Eigen::Vector3d> still(10, Eigen::Vector3d(1.0, 2.0, 3.0));
+  const app::PeakRates r = app::peakRates(still, 0.025);
+  EXPECT_EQ(r.speed, 0.0);
+  EXPECT_EQ(r.accel, 0.0);
+  const app::PeakRates two = app::peakRates({Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()}, 0.025);
+  EXPECT_TRUE(std::isnan(two.speed));
+  EXPECT_TRUE(std::isnan(two.accel));
+  EXPECT_THROW(app::peakRates(still, 0.0), std::invalid_argument);
+}
+
+TEST(NavBench, FollowingTheBeatAtAnInteriorTargetWouldTakeMoreThanTheTipLimitsAllow) {
+  // The motion floor at an interior target is the chamber's beat against the free shaft's; a
+  // controller that removed it would have to move the tip with the difference. On the default
+  // plant that takes more tip speed than the limit allows and more acceleration than the VXM's
+  // ramps gave the tip in the same run, so the floor is a property of the plant, the limit and
+  // the robot, not of a controller (performance.md).
+  const config::AppConfig cfg = shippedConfig();
+  app::NavBenchOptions o;
+  o.protocol = app::BenchProtocol::Random;
+  o.seed = 1;
+  o.trials = 6;  // every other target is interior
+  o.controllers = {control::ControllerKind::CathNav};
+  const auto rep = app::runNavigationBenchmark(o, cfg, defaultPlant());
+  ASSERT_EQ(rep.summaries.size(), 1u);
+  const auto& s = rep.summaries[0];
+  ASSERT_GE(s.interior_trials, 2);
+  EXPECT_GT(s.max_robot_tip_accel_mm_s2, 10.0) << "no robot acceleration measured";
+  EXPECT_GT(s.follow_accel_mm_s2.median, s.max_robot_tip_accel_mm_s2);
+  EXPECT_GT(s.follow_speed_mm_s.median, cfg.controller.max_tip_speed_mm_s);
+  for (const auto& t : rep.trials) {
+    if (t.outcome != "arrived") continue;
+    EXPECT_TRUE(std::isfinite(t.follow_accel_mm_s2)) << "trial " << t.index;
+    // Removing a floor of f mm takes at least some motion: a tip held still has f = 0.
+    if (!t.on_wall) {
+      EXPECT_GT(t.motion_floor_mm, 0.5) << "trial " << t.index;
+    }
+  }
+}
 
 TEST(NavBench, ThesisProtocolRunsBothControllersWithinTheLimits) {
   app::NavBenchOptions o;

@@ -74,6 +74,9 @@ class VirtualCathLab {
   /// Slips and the knob's dead-zone exit are shorter than the window and count at their mean
   /// speed over it.
   double maxRobotTipSpeed_mm_s() const { return max_robot_tip_speed_mm_s_; }
+  /// Largest acceleration of the same free tip since reset: the second difference over two
+  /// kTipSpeedWindow_s windows (idle samples included, so a ramp from rest counts).
+  double maxRobotTipAccel_mm_s2() const { return max_robot_tip_accel_mm_s2_; }
   static constexpr double kTipSpeedWindow_s = 0.1;
   int limitViolations() const { return limit_violations_; }
   void resetTrialCounters();
@@ -100,6 +103,11 @@ class VirtualCathLab {
   double max_wall_push_mm_ = 0.0;
   int limit_violations_ = 0;
   double max_robot_tip_speed_mm_s_ = 0.0;
+  double max_robot_tip_accel_mm_s2_ = 0.0;
+  std::deque<std::pair<double, Eigen::Vector3d>> accel_tips_;  ///< free tips of the last two windows
+  Eigen::Vector3d free_tip_ = Eigen::Vector3d::Zero();         ///< … for free_tip_joints_
+  Eigen::Vector3d free_tip_joints_ = Eigen::Vector3d::Zero();
+  bool free_tip_valid_ = false;
   std::deque<std::pair<double, Eigen::Vector3d>> recent_tips_;  ///< free tips of the last window while moving
 };
 
@@ -139,6 +147,12 @@ struct NavTrial {
   /// final distance ≤ offset + motion floor.
   double final_offset_mm = 0.0;
   double motion_floor_mm = 0.0;
+  /// What removing the motion floor would ask of the robot: the peak speed and acceleration of
+  /// the tip motion −(v(t) − mean v) that would keep v at its mean over one heart period from
+  /// arrival, with the shaft held at the true joints it arrived with (the physiology alone; the
+  /// plant's truth, central differences at the frame rate). NaN when the trial did not arrive.
+  double follow_speed_mm_s = kNaN;
+  double follow_accel_mm_s2 = kNaN;
   double duration_s = 0.0;            ///< from the command to arrival (or the end of the task)
   double lower_bound_s = 0.0;         ///< slowest axis at full speed to the true joint solution
   double max_wall_push_mm = 0.0;
@@ -152,6 +166,7 @@ struct NavTrial {
   /// look that judged arrival or while holding.
   double push_until_last_move_mm = kNaN;
   double max_robot_tip_speed_mm_s = 0.0;  ///< VirtualCathLab::maxRobotTipSpeed_mm_s
+  double max_robot_tip_accel_mm_s2 = 0.0;  ///< VirtualCathLab::maxRobotTipAccel_mm_s2
   int limit_violations = 0;
   int moves = 0;
   /// The translation map (2.26) the navigator used at the trial's end: the config's until the
@@ -159,6 +174,14 @@ struct NavTrial {
   double travel_slope = kNaN;
   double travel_backlash_mm = kNaN;
 };
+
+/// Peak speed and acceleration of a vector signal sampled every dt_s (central differences;
+/// fewer than three samples give NaN). The bench applies it to v(t) − mean v over a heart period.
+struct PeakRates {
+  double speed = 0.0;
+  double accel = 0.0;
+};
+PeakRates peakRates(const std::vector<Eigen::Vector3d>& samples, double dt_s);
 
 struct Figures {
   double mean = 0.0;
@@ -184,12 +207,17 @@ struct NavControllerSummary {
   Figures final_distance_mm, duration_s, initial_distance_mm;
   Figures final_distance_tracker_mm, initial_distance_tracker_mm;
   Figures final_offset_mm, motion_floor_mm;  ///< see NavTrial
+  /// NavTrial::follow_speed_mm_s / follow_accel_mm_s2 over the trials whose target is not on the
+  /// wall (on the wall the tissue carries the tip); interior_trials = 0 leaves them zero.
+  int interior_trials = 0;
+  Figures follow_speed_mm_s, follow_accel_mm_s2;
   int limit_violations = 0;
   double max_wall_push_mm = 0.0;
   int wall_trials = 0;                 ///< trials whose target lies on the wall
   int wall_trials_over_2mm = 0;        ///< … of which pushed more than 2 mm (the target's limit)
   double wall_push_median_mm = 0.0;    ///< median of those trials' max push
   double max_robot_tip_speed_mm_s = 0.0;
+  double max_robot_tip_accel_mm_s2 = 0.0;
   double duration_over_bound_median = 0.0;
   std::vector<LandmarkRow> landmarks;  ///< thesis protocol: per landmark
 };

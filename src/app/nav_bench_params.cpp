@@ -32,7 +32,6 @@ control::NavigatorParams navigatorParamsFrom(const config::AppConfig& cfg, contr
   p.max_inner_iterations = k.max_inner_iterations;
   p.step_mm = k.step_mm;
   p.max_tip_speed_mm_s = k.max_tip_speed_mm_s;
-  p.max_tip_accel_mm_s2 = k.max_tip_accel_mm_s2;
   p.workspace_radius_mm = k.workspace_radius_mm;
   p.frame_rate_hz = cfg.tracker.frame_rate_hz;
   p.filter_window = k.filter_window;

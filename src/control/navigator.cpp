@@ -125,7 +125,6 @@ void validate(const NavigatorParams& p) {
   need(p.max_inner_iterations >= 1, "max_inner_iterations", "must be ≥ 1");
   need(pos(p.step_mm), "step_mm", "must be > 0");
   need(pos(p.max_tip_speed_mm_s), "max_tip_speed_mm_s", "must be > 0");
-  need(pos(p.max_tip_accel_mm_s2), "max_tip_accel_mm_s2", "must be > 0");
   need(pos(p.workspace_radius_mm), "workspace_radius_mm", "must be > 0");
   need(pos(p.frame_rate_hz), "frame_rate_hz", "must be > 0");
   need(p.filter_window >= 1, "filter_window", "must be ≥ 1");

@@ -66,7 +66,6 @@ inline control::NavigatorParams navParams(control::ControllerKind kind) {
   p.max_inner_iterations = 3;
   p.step_mm = 2.0;
   p.max_tip_speed_mm_s = 20.0;
-  p.max_tip_accel_mm_s2 = 60.0;
   p.workspace_radius_mm = 60.0;
   p.frame_rate_hz = 40.0;
   p.filter_window = 15;

@@ -42,6 +42,9 @@ struct ControllerConfig {
   double epsilon_q = 0.02;         ///< ε_q of Alg 3.4 (rad or mm, per joint)
   double step_mm = 2.0;            ///< straight-line planner step of the thesis
   double max_tip_speed_mm_s = 20.0;
+  /// The time-parameterized planner's tip acceleration (TrapezoidalPathPlanner: p_d(t) for a
+  /// streaming motion controller). A VXM program is ramped by the stages' A setting instead,
+  /// which no controller here changes (navigation.md, "Trajectory planning").
   double max_tip_accel_mm_s2 = 60.0;
   int filter_window = 15;          ///< moving-average window of §5.1
   std::string filter = "moving_average";  ///< moving_average | butterworth | notch

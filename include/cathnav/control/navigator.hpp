@@ -65,7 +65,6 @@ struct NavigatorParams {
   int max_inner_iterations = kUnsetInt;///< Alg 3.4's joint loop is capped (noise never meets ε_q)
   double step_mm = kUnset;             ///< thesis planner step
   double max_tip_speed_mm_s = kUnset;
-  double max_tip_accel_mm_s2 = kUnset;
   double workspace_radius_mm = kUnset;
 
   double frame_rate_hz = kUnset;       ///< tracker rate

@@ -431,12 +431,12 @@ std::vector<TargetSpec> addRandomTargets(sim::CathLabPlant& plant, int count, st
 }
 
 /// What keeping the tip on a target through the beat would ask of the robot: at the true shaft
-/// joints the trial arrived with, the free tip and the target move with the physiology alone; the
-/// robot would have to move the tip by the difference, −(v(t) − mean v). Sampled over one heart
-/// period from `t0_s` without stepping the plant (freeTipFor and the target are functions of t).
-PeakRates beatFollowDemand(const sim::CathLabPlant& plant, const TargetSpec& spec, double t0_s, double period_s,
-                           double dt_s) {
-  const model::ShaftJoints q = plant.truth().joints;
+/// joints `q` the trial arrived with, the free tip and the target move with the physiology alone;
+/// the robot would have to move the tip by the difference, −(v(t) − mean v). Sampled over one
+/// heart period from `t0_s` without stepping the plant (freeTipFor and the target are functions
+/// of t).
+PeakRates beatFollowDemand(const sim::CathLabPlant& plant, const model::ShaftJoints& q, const TargetSpec& spec,
+                           double t0_s, double period_s, double dt_s) {
   std::vector<Eigen::Vector3d> v;
   for (double t = t0_s; t <= t0_s + period_s + 1e-9; t += dt_s) {
     const Eigen::Vector3d goal = spec.on_wall ? plant.landmarkTouchPoint(spec.name, t) : plant.landmarkWallPoint(spec.name, t);
@@ -575,11 +575,13 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     nav.setAutomaticGoal({control::TargetSource::ReferenceSensor, {}, spec.on_wall});
     const double t_cmd = t;
     double t_arrived = -1.0;
+    model::ShaftJoints q_arrived;
     cycle();
     while (t - t_cmd < ctx.options.trial_timeout_s) {
       const control::NavState s = nav.state();
       if (s == control::NavState::Holding) {
         t_arrived = t;
+        q_arrived = lab.plant().truth().joints;
         break;
       }
       if (s == control::NavState::Stalled || s == control::NavState::Fault || s == control::NavState::Idle ||
@@ -621,7 +623,7 @@ std::vector<NavTrial> runController(const RunContext& ctx, control::ControllerKi
     r.final_offset_mm = truth_vec.offset();
     r.motion_floor_mm = truth_vec.spread();
     if (t_arrived >= 0.0) {
-      const PeakRates follow = beatFollowDemand(lab.plant(), spec, t_arrived, heart_T, dt);
+      const PeakRates follow = beatFollowDemand(lab.plant(), q_arrived, spec, t_arrived, heart_T, dt);
       r.follow_speed_mm_s = follow.speed;
       r.follow_accel_mm_s2 = follow.accel;
     }

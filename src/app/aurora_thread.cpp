@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 namespace cathnav::app {
@@ -125,6 +127,32 @@ void AuroraThread::logEvent(EventSeverity sev, EventCode code, const std::string
   log_.append(clock_.now_s(), sev, EventSource::Tracker, code, msg);
 }
 
+void AuroraThread::rememberExchange(const PoseFrame& f) {
+  last_exchange_ = Exchange{f.requested_s, f.received_s, f.late_reply, frame_clock_->earliest_s(), frame_clock_->latest_s(),
+                            frame_clock_->nextRequest_s()};
+}
+
+void AuroraThread::logSkip(const PoseFrame& f, std::uint32_t missed) {
+  // Times in ms after the previous exchange's request, so the lines of a soak compare at a glance.
+  std::ostringstream m;
+  m << std::fixed << std::setprecision(1);
+  const std::uint32_t first = *last_frame_number_ + 1;
+  m << "frame " << first;
+  if (missed > 1) m << "-" << first + missed - 1;
+  m << " not fetched (no reply lost): ";
+  if (last_exchange_) {
+    const Exchange& e = *last_exchange_;
+    auto ms = [&](double t) { return 1000.0 * (t - e.requested_s); };
+    m << "this request at +" << ms(f.requested_s) << " ms, after an exchange of " << ms(e.received_s) << " ms"
+      << (e.late ? " (a late reply)" : "") << "; the lock put the next tick in (" << ms(e.lock_lo_s) << ", "
+      << ms(e.lock_hi_s) << "] and aimed at +" << ms(e.aim_s) << " ms; this reply took "
+      << 1000.0 * (f.received_s - f.requested_s) << " ms";
+  } else {
+    m << "no earlier exchange to compare with";
+  }
+  logEvent(EventSeverity::Info, EventCode::TrackerFrameSkipped, m.str());
+}
+
 void AuroraThread::publishStatus() {
   TrackerStatus s;
   s.updated_s = clock_.now_s();
@@ -149,6 +177,7 @@ bool AuroraThread::bringUp() {
   }
   // A re-initialised tracker restarts its frame counter: do not call its first frame stale.
   last_frame_number_.reset();
+  last_exchange_.reset();
   if (frame_clock_) frame_clock_->reset();
   logEvent(EventSeverity::Info, EventCode::TrackerStarted, tracker_.name() + " tracking");
   publishStatus();
@@ -231,7 +260,12 @@ double AuroraThread::pollOnce() {
         // The tracker has not produced the next frame yet: we are early on its clock.
         ++health_.frames_repeated;
         frame_clock_->onRepeat(f.frame_number, f.requested_s);
+        rememberExchange(f);
         return now + options_.repeat_retry_s;
+      }
+      if (last_frame_number_) {
+        const std::uint32_t step = f.frame_number - *last_frame_number_;
+        if (step > 1 && step < 0x80000000u && pending_rejects_ == 0 && !f.late_reply) logSkip(f, step - 1);
       }
       if (!f.late_reply) frame_clock_->onFresh(f.frame_number, f.requested_s);
       if (last_frame_number_) {
@@ -251,6 +285,7 @@ double AuroraThread::pollOnce() {
       pending_rejects_ = 0;
       last_problem_.clear();
       last_frame_number_ = f.frame_number;
+      rememberExchange(f);
       ++health_.frames_published;
       if (sink_) sink_->trackerFrame(f);
       frames_out_.publish(f);

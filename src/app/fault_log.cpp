@@ -67,6 +67,7 @@ const char* eventCodeName(EventCode c) {
     case EventCode::NetworkTargetAccepted: return "network.target_accepted";
     case EventCode::ThreadScheduling: return "thread.scheduling";
     case EventCode::TrackerStopped: return "tracker.stopped_by_operator";
+    case EventCode::TrackerFrameSkipped: return "tracker.frame_skipped";
   }
   return "?";
 }

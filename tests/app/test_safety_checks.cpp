@@ -376,6 +376,106 @@ TEST(FrameClockEstimate, ALockSeededByALateRepliesRequestTimeSkipsFrames) {
   EXPECT_GT(skippedFramesWithDisturbances(0.040), 100);
 }
 
+namespace {
+/// A tracker that answers each poll from a script: frame number, request and reply times (the
+/// clock is set to the reply time, as a real poll returns when its reply is read), or a timeout.
+class ScriptedTracker final : public TrackerDevice {
+ public:
+  struct Reply {
+    std::uint32_t frame = 0;  ///< 0: the poll times out
+    double requested_s = 0.0, received_s = 0.0;
+    bool late = false;
+  };
+  ScriptedTracker(VirtualClock& clock, std::vector<Reply> script) : clock_(clock), script_(std::move(script)) {}
+  std::string name() const override { return "scripted"; }
+  devices::DeviceState state() const override { return state_; }
+  std::string errorReason() const override { return {}; }
+  void configure() override { state_ = devices::DeviceState::Inactive; }
+  void activate() override { state_ = devices::DeviceState::Active; }
+  void deactivate() override { state_ = devices::DeviceState::Inactive; }
+  void reset() override { state_ = devices::DeviceState::Unconfigured; }
+  void shutdown() noexcept override { state_ = devices::DeviceState::Unconfigured; }
+  double framePeriod_s() const override { return 0.025; }
+  TrackerPoll poll() override {
+    TrackerPoll p;
+    const Reply r = script_.at(next_++);
+    clock_.set(r.received_s);
+    if (r.frame == 0) {
+      p.status = TrackerPoll::Status::Timeout;
+      return p;
+    }
+    p.status = TrackerPoll::Status::Frame;
+    p.frame.frame_number = r.frame;
+    p.frame.requested_s = r.requested_s;
+    p.frame.received_s = r.received_s;
+    p.frame.late_reply = r.late;
+    return p;
+  }
+
+ private:
+  VirtualClock& clock_;
+  std::vector<Reply> script_;
+  std::size_t next_ = 0;
+  devices::DeviceState state_ = devices::DeviceState::Unconfigured;
+};
+
+std::vector<LogEvent> skipEvents(const FaultLog& log) {
+  std::vector<LogEvent> out;
+  for (const LogEvent& e : log.since(0)) {
+    if (e.code == EventCode::TrackerFrameSkipped) out.push_back(e);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(AuroraThreadSkips, AFrameSkippedWithNoReplyLostIsLoggedWithTheTimingOfTheExchanges) {
+  VirtualClock clock(10.0);
+  ScriptedTracker tracker(clock, {{100, 10.000, 10.0195},
+                                  {101, 10.025, 10.0445},
+                                  {103, 10.0755, 10.1020},  // 102 skipped: this reply took 26.5 ms
+                                  {104, 10.1020, 10.1215}});
+  LatestValueBuffer<PoseFrame> frames;
+  LatestValueBuffer<TrackerStatus> status;
+  FaultLog log;
+  AuroraThreadOptions opt;
+  opt.realtime_priority = 0;
+  AuroraThread thread(tracker, frames, status, log, clock, opt);
+  ASSERT_TRUE(thread.startUp());
+  for (int i = 0; i < 4; ++i) thread.pollOnce();
+  const auto skips = skipEvents(log);
+  ASSERT_EQ(skips.size(), 1u);
+  const std::string& m = skips[0].message;
+  EXPECT_THAT(m, HasSubstr("frame 102 not fetched (no reply lost)"));
+  EXPECT_THAT(m, HasSubstr("this request at +50.5 ms, after an exchange of 19.5 ms"));  // from 101's request
+  EXPECT_THAT(m, HasSubstr("this reply took 26.5 ms"));
+  EXPECT_THAT(m, HasSubstr("the lock put the next tick in ("));
+  EXPECT_STREQ(eventCodeName(skips[0].code), "tracker.frame_skipped");
+}
+
+TEST(AuroraThreadSkips, ATimeoutsFrameIsNotASkip_AndAFrameMissedWhileTheLateReplyWasReadSaysSo) {
+  // The timed-out poll's frame is already a rejected-timeout gap, and the owed reply read after
+  // it is the stall's: neither is a skip. The frame that ticked while that late reply was read
+  // is one, and the message says what came before it.
+  VirtualClock clock(10.0);
+  ScriptedTracker tracker(clock, {{200, 10.000, 10.0195},
+                                  {0, 10.025, 10.075},                // timeout
+                                  {202, 10.075, 10.080, true},        // the owed reply, late
+                                  {204, 10.080, 10.0995},             // 203 went while it was read
+                                  {205, 10.1045, 10.124}});
+  LatestValueBuffer<PoseFrame> frames;
+  LatestValueBuffer<TrackerStatus> status;
+  FaultLog log;
+  AuroraThreadOptions opt;
+  opt.realtime_priority = 0;
+  AuroraThread thread(tracker, frames, status, log, clock, opt);
+  ASSERT_TRUE(thread.startUp());
+  for (int i = 0; i < 5; ++i) thread.pollOnce();
+  const auto skips = skipEvents(log);
+  ASSERT_EQ(skips.size(), 1u);
+  EXPECT_THAT(skips[0].message, HasSubstr("frame 203 not fetched"));
+  EXPECT_THAT(skips[0].message, HasSubstr("(a late reply)"));
+}
+
 // ---- ControlTimingMonitor (R13) -------------------------------------------------------------
 
 TEST(ControlTimingMonitor, RejectsANonPositivePeriodAFactorOfOneOrLessAndAWindowUnderTwoPeriods) {

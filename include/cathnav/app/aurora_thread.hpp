@@ -101,6 +101,10 @@ class AuroraThread {
   void publishStatus();
   void sleepUntil(double t_s);
   void logEvent(EventSeverity sev, EventCode code, const std::string& msg);
+  /// The last exchange that returned a frame (fresh or repeated) and the lock after it.
+  void rememberExchange(const PoseFrame& f);
+  /// A fresh frame `missed` numbers past the last with no reply lost in between.
+  void logSkip(const PoseFrame& f, std::uint32_t missed);
 
   TrackerDevice& tracker_;
   LatestValueBuffer<PoseFrame>& frames_out_;
@@ -114,6 +118,13 @@ class AuroraThread {
   TrackerHealth health_;
   std::optional<std::uint32_t> last_frame_number_;
   std::optional<FrameClockEstimate> frame_clock_;
+  struct Exchange {
+    double requested_s = 0.0;
+    double received_s = 0.0;
+    bool late = false;
+    double lock_lo_s = 0.0, lock_hi_s = 0.0, aim_s = 0.0;  ///< the lock after this exchange
+  };
+  std::optional<Exchange> last_exchange_;
   std::uint64_t pending_rejects_ = 0;
   std::string pending_cause_;
   std::string last_problem_;

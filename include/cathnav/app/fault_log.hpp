@@ -60,10 +60,14 @@ enum class EventCode : int {
   NetworkTargetAccepted,  ///< a target from the network was handed to the navigator
   ThreadScheduling,       ///< a device or control thread's scheduling (real-time granted or not)
   TrackerStopped,         ///< the operator stopped tracking (TSTOP); started again by the operator
+  /// A fresh reply skipped frame numbers with no rejected or timed-out reply in between: the
+  /// poll came a frame late. The message has the timing the recording does not keep (the
+  /// request times, the frame-clock lock's bounds), to trace what made it late.
+  TrackerFrameSkipped,
 };
 const char* eventCodeName(EventCode c);
 /// The last enumerator of each enum: loops over every value end here (keep them last).
-inline constexpr EventCode kLastEventCode = EventCode::TrackerStopped;
+inline constexpr EventCode kLastEventCode = EventCode::TrackerFrameSkipped;
 inline constexpr EventSource kLastEventSource = EventSource::Network;
 /// Back from the stable names (as a session stores them); nullopt for a name no value has.
 std::optional<EventCode> eventCodeFromName(const std::string& name);

@@ -261,7 +261,12 @@ double AuroraThread::pollOnce() {
         ++health_.frames_repeated;
         frame_clock_->onRepeat(f.frame_number, f.requested_s);
         rememberExchange(f);
-        return now + options_.repeat_retry_s;
+        // Retry after repeat_retry_s, or at once when the lock says the tick has come by now.
+        // The exchange itself can take nearly a frame (a TX:0801 reply for three tools is
+        // 23 ms of the 25): a repeat means the tick came just after the request, and a retry a
+        // fixed 3 ms after that reply then went out after the following tick as well, skipping
+        // a frame (the session-18 soak: every skip with no host stall before it).
+        return std::max(now, std::min(now + options_.repeat_retry_s, frame_clock_->nextRequest_s()));
       }
       if (last_frame_number_) {
         const std::uint32_t step = f.frame_number - *last_frame_number_;

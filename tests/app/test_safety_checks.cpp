@@ -365,6 +365,53 @@ int skippedFramesWithDisturbances(double seed_error_s) {
 }
 }  // namespace
 
+namespace {
+/// The poller of AuroraThread against an SCU whose exchange takes nearly a frame: a TX:0801
+/// reply for three tools measured 22.4-23.4 ms in the GUI soaks, and the SCU takes the frame
+/// current about 1.2 ms after the request starts (the command's own wire time). The lock is
+/// reset every 80 frames (a timeout). After a repeat the poller retries either a fixed 3 ms
+/// after the reply (`retry_at_once_when_due` false) or, as AuroraThread does, at once when the
+/// lock says the tick has come by then.
+int skippedFramesWithLongExchanges(bool retry_at_once_when_due) {
+  const double period = 0.025, phase = 0.0137, wire = 0.0234, taken_after = 0.0012, retry = 0.003;
+  auto frameAt = [&](double r) { return static_cast<std::uint32_t>(std::floor((r + taken_after - phase) / period)); };
+  FrameClockEstimate est(period, 0.002);
+  double r = 1.0;
+  std::uint32_t last = frameAt(r);
+  est.onFresh(last, r);
+  double next = est.nextRequest_s(), line_free = r + wire;
+  int skips = 0;
+  for (int i = 0; i < 20000; ++i) {
+    r = std::max(next, line_free);
+    const std::uint32_t n = frameAt(r);
+    line_free = r + wire;
+    if (n == last) {
+      est.onRepeat(n, r);
+      next = retry_at_once_when_due ? std::max(line_free, std::min(line_free + retry, est.nextRequest_s())) : line_free + retry;
+      continue;
+    }
+    skips += static_cast<int>(n - last - 1);
+    last = n;
+    if (i % 80 == 79) {
+      est.reset();
+      next = line_free;
+      continue;
+    }
+    est.onFresh(n, r);
+    next = est.nextRequest_s();
+  }
+  return skips;
+}
+}  // namespace
+
+TEST(FrameClockEstimate, WithAnExchangeOfNearlyAFrameARetryAtOnceWhenTheTickIsDueSkipsNone) {
+  // The skips with no host stall before them in the session-18 soak all followed a repeat whose
+  // lock put the tick just after the request: the fixed 3-ms retry went out after the next tick.
+  // In this model: 457 skips in 20 000 frames with the fixed retry, none with the new one.
+  EXPECT_GT(skippedFramesWithLongExchanges(false), 100);
+  EXPECT_EQ(skippedFramesWithLongExchanges(true), 0);
+}
+
 TEST(FrameClockEstimate, AfterAResetTheLockSeededByTheNextExchangeSkipsNoFrame) {
   EXPECT_EQ(skippedFramesWithDisturbances(0.0), 0);
 }
@@ -450,6 +497,42 @@ TEST(AuroraThreadSkips, AFrameSkippedWithNoReplyLostIsLoggedWithTheTimingOfTheEx
   EXPECT_THAT(m, HasSubstr("this reply took 26.5 ms"));
   EXPECT_THAT(m, HasSubstr("the lock put the next tick in ("));
   EXPECT_STREQ(eventCodeName(skips[0].code), "tracker.frame_skipped");
+}
+
+TEST(AuroraThreadSkips, ARepeatWhoseTickHasComeByTheReplyIsRetriedAtOnce) {
+  VirtualClock clock(10.0);
+  ScriptedTracker tracker(clock, {{100, 10.000, 10.023},
+                                  {101, 10.026, 10.049},     // tick 102 in (10.026, 10.050]
+                                  {101, 10.049, 10.0724}});  // repeat: tick 102 in (10.049, 10.050]
+  LatestValueBuffer<PoseFrame> frames;
+  LatestValueBuffer<TrackerStatus> status;
+  FaultLog log;
+  AuroraThreadOptions opt;
+  opt.realtime_priority = 0;
+  AuroraThread thread(tracker, frames, status, log, clock, opt);
+  ASSERT_TRUE(thread.startUp());
+  thread.pollOnce();
+  thread.pollOnce();
+  const double due = thread.pollOnce();
+  // The tick came 22 ms before this reply: waiting repeat_retry_s more would reach the next one.
+  EXPECT_DOUBLE_EQ(due, clock.now_s());
+  EXPECT_LT(due, clock.now_s() + opt.repeat_retry_s);
+}
+
+TEST(AuroraThreadSkips, ARepeatWhoseTickIsStillAheadWaitsAtMostTheRetryDelay) {
+  VirtualClock clock(10.0);
+  ScriptedTracker tracker(clock, {{100, 10.000, 10.002},
+                                  {100, 10.002, 10.004}});  // a short exchange, tick 101 in (10.002, 10.025]
+  LatestValueBuffer<PoseFrame> frames;
+  LatestValueBuffer<TrackerStatus> status;
+  FaultLog log;
+  AuroraThreadOptions opt;
+  opt.realtime_priority = 0;
+  AuroraThread thread(tracker, frames, status, log, clock, opt);
+  ASSERT_TRUE(thread.startUp());
+  thread.pollOnce();
+  const double due = thread.pollOnce();
+  EXPECT_NEAR(due, clock.now_s() + opt.repeat_retry_s, 1e-9);
 }
 
 TEST(AuroraThreadSkips, ATimeoutsFrameIsNotASkip_AndAFrameMissedWhileTheLateReplyWasReadSaysSo) {

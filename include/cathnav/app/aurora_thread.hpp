@@ -64,7 +64,7 @@ struct TrackerStatus {
 };
 
 struct AuroraThreadOptions {
-  double repeat_retry_s = 0.003;        ///< a poll that returned the same frame is retried after this
+  double repeat_retry_s = 0.003;        ///< a poll that returned the same frame is retried after this at most
   double frame_clock_resolution_s = 0.002;  ///< aim of the frame-clock lock (FrameClockEstimate)
   double error_repeat_window_s = 30.0;  ///< R14
   double down_idle_s = 0.05;            ///< how often a tracker that stays down looks for a reset request

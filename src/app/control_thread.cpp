@@ -11,6 +11,12 @@
 
 namespace cathnav::app {
 
+namespace {
+// How much later than the VXM thread's own report (deadline + K time-out) the control thread's
+// backstop fires: above the host stalls seen on the development VM (up to about 110 ms).
+constexpr double kBackstopSlack_s = 0.15;
+}  // namespace
+
 using model::Axis;
 
 namespace {
@@ -45,7 +51,11 @@ ControlThreadOptions ControlThreadOptions::fromConfig(const config::AppConfig& c
   o.tip_disagreement_fault_s = cfg.safety.tip_disagreement_fault_s;
   o.completion_factor = 1.0 + cfg.safety.vxm_completion_margin_fraction;
   o.completion_margin_s = cfg.safety.vxm_completion_margin_s;
-  o.backstop_margin_s = cfg.safety.kill_reply_timeout_s + o.frame_period_s;
+  // After its deadline the VXM thread sends K and waits kill_reply_timeout_s for the '^' before
+  // it reports the timeout. One frame period more left 25 ms for that report to arrive, and a
+  // 100-ms host stall on this VM made the backstop fire first (FaultsPty.WhenTheVxmFreezes…,
+  // release tree, session 18). The backstop is for a VXM thread that is stuck, not late.
+  o.backstop_margin_s = cfg.safety.kill_reply_timeout_s + kBackstopSlack_s;
   o.timing_fault_factor = cfg.safety.timing_fault_factor;
   o.timing_window_s = cfg.safety.timing_window_s;
   return o;

@@ -322,79 +322,52 @@ TEST(FrameClockEstimate, AContradictionRestartsTheEstimateInsteadOfWaitingForeve
 }
 
 namespace {
-/// A TX:0801 poll for three tools at 115200 Bd: the SCU takes the frame current 0.7 ms after the
-/// request goes out, and the reply's last byte arrives 19.5 ms after it. The poller requests at
-/// the estimate's time (or as soon as the line is free), retries a repeat 3 ms after its reply,
-/// and about every 80 frames is disturbed: the estimate is reset, and the next frame is seeded
-/// with a request time `seed_error_s` later than the moment its frame was taken. That is what a
-/// reply read after a timeout does when its own request time is used (AuroraThread).
-int skippedFramesWithDisturbances(double seed_error_s) {
-  const double period = 0.025, phase = 0.0137, wire = 0.0195, taken_after = 0.0007;
-  auto frameAt = [&](double r) { return static_cast<std::uint32_t>(std::floor((r + taken_after - phase) / period)); };
+/// AuroraThread's poller against a model SCU. The SCU takes the frame current `taken_after_s`
+/// after a request goes out, and the reply's last byte arrives `wire_s` after it (a TX:0801 poll
+/// for three tools at 115200 Bd: 0.7 ms and 19.5 ms by the wire; the GUI soaks measured
+/// exchanges of 22.4-23.4 ms, with the frame taken about 1.2 ms in). The poller requests at the
+/// estimate's time (or as soon as the line is free). After a repeat it retries 3 ms after the
+/// reply, or with `retry_at_once_when_due` as AuroraThread does: at once when the lock says the
+/// tick has come by then. About every 80 frames it is disturbed: the estimate is reset, and the
+/// next frame is either seeded with a request time `seed_error_s` later than the moment its frame
+/// was taken (what a reply read after a timeout does when its own request time is used) or, with
+/// 0, not seeded (the next exchange goes out at once and seeds the lock).
+struct PollerModel {
+  double wire_s = 0.0195;
+  double taken_after_s = 0.0007;
+  double seed_error_s = 0.0;
+  bool retry_at_once_when_due = true;
+};
+
+int skippedFrames(const PollerModel& m) {
+  const double period = 0.025, phase = 0.0137, retry = 0.003;
+  auto frameAt = [&](double r) { return static_cast<std::uint32_t>(std::floor((r + m.taken_after_s - phase) / period)); };
   FrameClockEstimate est(period, 0.002);
   double r = 1.0;
   std::uint32_t last = frameAt(r);
   est.onFresh(last, r);
-  double next = est.nextRequest_s(), line_free = r + wire;
+  double next = est.nextRequest_s(), line_free = r + m.wire_s;
   int skips = 0;
   for (int i = 0; i < 20000; ++i) {
     r = std::max(next, line_free);
     const std::uint32_t n = frameAt(r);
-    line_free = r + wire;
+    line_free = r + m.wire_s;
     if (n == last) {
       est.onRepeat(n, r);
-      next = line_free + 0.003;
+      next = m.retry_at_once_when_due ? std::max(line_free, std::min(line_free + retry, est.nextRequest_s()))
+                                      : line_free + retry;
       continue;
     }
     skips += static_cast<int>(n - last - 1);
     last = n;
     if (i % 80 == 79) {
       est.reset();
-      if (seed_error_s > 0.0) {
-        est.onFresh(n, r + seed_error_s);
+      if (m.seed_error_s > 0.0) {
+        est.onFresh(n, r + m.seed_error_s);
         next = est.nextRequest_s();
       } else {
-        next = line_free;  // not seeded: the next exchange goes out at once and seeds the lock
+        next = line_free;
       }
-      continue;
-    }
-    est.onFresh(n, r);
-    next = est.nextRequest_s();
-  }
-  return skips;
-}
-}  // namespace
-
-namespace {
-/// The poller of AuroraThread against an SCU whose exchange takes nearly a frame: a TX:0801
-/// reply for three tools measured 22.4-23.4 ms in the GUI soaks, and the SCU takes the frame
-/// current about 1.2 ms after the request starts (the command's own wire time). The lock is
-/// reset every 80 frames (a timeout). After a repeat the poller retries either a fixed 3 ms
-/// after the reply (`retry_at_once_when_due` false) or, as AuroraThread does, at once when the
-/// lock says the tick has come by then.
-int skippedFramesWithLongExchanges(bool retry_at_once_when_due) {
-  const double period = 0.025, phase = 0.0137, wire = 0.0234, taken_after = 0.0012, retry = 0.003;
-  auto frameAt = [&](double r) { return static_cast<std::uint32_t>(std::floor((r + taken_after - phase) / period)); };
-  FrameClockEstimate est(period, 0.002);
-  double r = 1.0;
-  std::uint32_t last = frameAt(r);
-  est.onFresh(last, r);
-  double next = est.nextRequest_s(), line_free = r + wire;
-  int skips = 0;
-  for (int i = 0; i < 20000; ++i) {
-    r = std::max(next, line_free);
-    const std::uint32_t n = frameAt(r);
-    line_free = r + wire;
-    if (n == last) {
-      est.onRepeat(n, r);
-      next = retry_at_once_when_due ? std::max(line_free, std::min(line_free + retry, est.nextRequest_s())) : line_free + retry;
-      continue;
-    }
-    skips += static_cast<int>(n - last - 1);
-    last = n;
-    if (i % 80 == 79) {
-      est.reset();
-      next = line_free;
       continue;
     }
     est.onFresh(n, r);
@@ -408,19 +381,26 @@ TEST(FrameClockEstimate, WithAnExchangeOfNearlyAFrameARetryAtOnceWhenTheTickIsDu
   // The skips with no host stall before them in the session-18 soak all followed a repeat whose
   // lock put the tick just after the request: the fixed 3-ms retry went out after the next tick.
   // In this model: 457 skips in 20 000 frames with the fixed retry, none with the new one.
-  EXPECT_GT(skippedFramesWithLongExchanges(false), 100);
-  EXPECT_EQ(skippedFramesWithLongExchanges(true), 0);
+  PollerModel m;
+  m.wire_s = 0.0234;
+  m.taken_after_s = 0.0012;
+  m.retry_at_once_when_due = false;
+  EXPECT_GT(skippedFrames(m), 100);
+  m.retry_at_once_when_due = true;
+  EXPECT_EQ(skippedFrames(m), 0);
 }
 
 TEST(FrameClockEstimate, AfterAResetTheLockSeededByTheNextExchangeSkipsNoFrame) {
-  EXPECT_EQ(skippedFramesWithDisturbances(0.0), 0);
+  EXPECT_EQ(skippedFrames(PollerModel{}), 0);
 }
 
 TEST(FrameClockEstimate, ALockSeededByALateRepliesRequestTimeSkipsFrames) {
   // Why AuroraThread does not feed a late reply (one owed to a timed-out poll) to the estimate:
   // its request time can be tens of ms after its frame was taken, and the lock then aims past a
   // tick. This is the single skip seen 80-300 ms after a timeout in the GUI soaks.
-  EXPECT_GT(skippedFramesWithDisturbances(0.040), 100);
+  PollerModel m;
+  m.seed_error_s = 0.040;
+  EXPECT_GT(skippedFrames(m), 100);
 }
 
 namespace {
